@@ -1,0 +1,74 @@
+cmake_minimum_required(VERSION 3.25)
+project(bpcm VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Header-only block-particle coupled FEM/DEM library for landslides")
+
+# Tests, benchmarks and examples only when bpcm is the top-level project, so that a consumer
+# using add_subdirectory or FetchContent gets the library targets alone.
+set(bpcm_is_top ${PROJECT_IS_TOP_LEVEL})
+option(BPCM_BUILD_TESTS "Build the bpcm tests" ${bpcm_is_top})
+option(BPCM_BUILD_BENCHMARKS "Build the bpcm benchmarks" ${bpcm_is_top})
+option(BPCM_BUILD_EXAMPLES "Build the bpcm examples" ${bpcm_is_top})
+option(BPCM_WITH_CGAL "Provide the optional bpcm::cgal target" ON)
+option(BPCM_SANITIZE "Build tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(GNUInstallDirs)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_library(bpcm INTERFACE)
+add_library(bpcm::bpcm ALIAS bpcm)
+target_compile_features(bpcm INTERFACE cxx_std_20)
+target_include_directories(bpcm INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(bpcm INTERFACE Eigen3::Eigen)
+set(bpcm_targets bpcm)
+
+if(BPCM_WITH_CGAL)
+  find_package(CGAL QUIET)
+  if(CGAL_FOUND)
+    add_library(bpcm_cgal INTERFACE)
+    add_library(bpcm::cgal ALIAS bpcm_cgal)
+    set_target_properties(bpcm_cgal PROPERTIES EXPORT_NAME cgal)
+    target_link_libraries(bpcm_cgal INTERFACE bpcm CGAL::CGAL)
+    target_compile_definitions(bpcm_cgal INTERFACE BPCM_HAS_CGAL=1)
+    list(APPEND bpcm_targets bpcm_cgal)
+  else()
+    message(STATUS "bpcm: CGAL not found, the bpcm::cgal component is not provided")
+  endif()
+endif()
+
+# ---- install and export: find_package(bpcm CONFIG REQUIRED [COMPONENTS cgal]) ----
+include(CMakePackageConfigHelpers)
+install(TARGETS ${bpcm_targets} EXPORT bpcmTargets)
+install(DIRECTORY include/bpcm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(bpcm_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/bpcm)
+install(EXPORT bpcmTargets NAMESPACE bpcm:: DESTINATION ${bpcm_cmake_dir})
+configure_package_config_file(cmake/bpcmConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/bpcmConfig.cmake INSTALL_DESTINATION ${bpcm_cmake_dir})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/bpcmConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/bpcmConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/bpcmConfigVersion.cmake
+        DESTINATION ${bpcm_cmake_dir})
+
+if(bpcm_is_top)
+  # Warnings as errors for everything this project builds itself (not for consumers).
+  set(bpcm_warnings -Wall -Wextra -Wpedantic -Werror)
+  find_package(OpenMP)
+  if(BPCM_SANITIZE)
+    add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                        -fno-sanitize-recover=all)
+    add_link_options(-fsanitize=address,undefined)
+  endif()
+endif()
+
+if(BPCM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(BPCM_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+if(BPCM_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()

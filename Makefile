@@ -1,0 +1,49 @@
+# Thin driver over CMake. `make demo` and `make test` are the two commands README.md names.
+SHELL := /bin/bash
+JOBS  ?= $(shell nproc)
+BUILD ?= build/release
+ASAN  ?= build/asan
+DEB_PACKAGES := cmake g++ make libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev doctest-dev \
+                libbenchmark-dev python3 python3-matplotlib python3-numpy
+
+.PHONY: deps configure build demo test test-release test-asan bench format clean
+
+# Installs only the Debian packages that are missing (needs root on a fresh machine).
+deps:
+	@missing=$$(for p in $(DEB_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "installing: $$missing"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+	fi
+
+configure: deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+
+build: configure
+	cmake --build $(BUILD) -j $(JOBS)
+
+demo: build
+	./scripts/demo.sh $(BUILD)
+
+test: test-release test-asan
+
+test-release: configure
+	cmake --build $(BUILD) -j $(JOBS)
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+# The whole suite once more under AddressSanitizer + UndefinedBehaviorSanitizer.
+test-asan: deps
+	cmake -S . -B $(ASAN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBPCM_SANITIZE=ON \
+	      -DBPCM_BUILD_BENCHMARKS=OFF -DBPCM_BUILD_EXAMPLES=OFF
+	cmake --build $(ASAN) -j $(JOBS)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ctest --test-dir $(ASAN) --output-on-failure -j $(JOBS) -LE no_sanitize
+
+bench: build
+	./$(BUILD)/bench/bpcm_bench_detect --benchmark_counters_tabular=true
+
+format:
+	git ls-files '*.hpp' '*.cpp' | xargs clang-format -i
+
+clean:
+	rm -rf build

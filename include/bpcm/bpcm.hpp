@@ -1,0 +1,7 @@
+#pragma once
+/// \file
+/// Umbrella header: everything but the optional CGAL component (include bpcm/cgal.hpp and link
+/// bpcm::cgal for that).
+
+#include "bpcm/core.hpp"
+#include "bpcm/geometry.hpp"

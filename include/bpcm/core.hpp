@@ -1,0 +1,13 @@
+#pragma once
+/// \file
+/// Module header: the core vocabulary (types, errors, dimension traits, Voigt helpers, AABBs,
+/// meshes, role concepts).
+
+#include "bpcm/core/aabb.hpp"
+#include "bpcm/core/concepts.hpp"
+#include "bpcm/core/config.hpp"
+#include "bpcm/core/dimension.hpp"
+#include "bpcm/core/error.hpp"
+#include "bpcm/core/mesh.hpp"
+#include "bpcm/core/types.hpp"
+#include "bpcm/core/voigt.hpp"

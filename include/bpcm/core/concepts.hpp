@@ -1,0 +1,60 @@
+#pragma once
+/// \file
+/// The roles that `model<Config>` composes, as C++20 concepts. Each concept is the complete
+/// contract of its role: a user type that satisfies it can replace the library's own policy.
+/// `check_config<Config>()` (core/config.hpp) turns a failed concept into a `bpcm:` message.
+
+#include <concepts>
+#include <span>
+
+#include "bpcm/core/aabb.hpp"
+#include "bpcm/core/dimension.hpp"
+#include "bpcm/core/types.hpp"
+#include "bpcm/core/voigt.hpp"
+
+namespace bpcm {
+
+/// A dimension trait: dimension<2> or dimension<3>, or a user type shaped like them.
+template <class T>
+concept dimension_traits = requires {
+  { T::value } -> std::convertible_to<int>;
+  typename T::vector;
+  typename T::matrix;
+  typename T::angular;
+  typename T::rotation;
+  { T::inertia_factor } -> std::convertible_to<double>;
+} && (T::value == 2 || T::value == 3);
+
+/// A finite element over straight-sided simplices: its dimension, its node count, its measure
+/// (signed area/volume from node coordinates; positive when correctly oriented) and the
+/// gradients of its shape functions (one column per node).
+template <class E>
+concept element = requires {
+  { E::dim } -> std::convertible_to<int>;
+  { E::nodes } -> std::convertible_to<int>;
+  typename E::coordinates;  // std::array<vec<dim>, nodes>
+} && requires(const typename E::coordinates& x) {
+  { E::signed_measure(x) } -> std::convertible_to<double>;
+  { E::shape_gradients(x) } -> std::convertible_to<Eigen::Matrix<double, E::dim, E::nodes>>;
+};
+
+/// A block constitutive law as a stateless kernel: run-time parameters, per-element state, and
+/// an update that maps the old stress and a strain increment (Voigt-6, tension positive) to the
+/// new stress. It reports the current cohesion and tensile strength, which drive replacement.
+template <class L>
+concept block_law = requires {
+  typename L::params;
+  typename L::state;
+} && requires(const typename L::params& p, typename L::state& s, voigt& stress, const voigt& de) {
+  { L::update(p, s, stress, de) };
+  { L::cohesion(p, s) } -> std::convertible_to<double>;
+  { L::tensile_strength(p, s) } -> std::convertible_to<double>;
+};
+
+/// Damping applied to the unbalanced force of one degree of freedom: (force, velocity) → force.
+template <class P>
+concept damping_policy = requires(const P& p, double force, double velocity) {
+  { p.damp(force, velocity) } -> std::convertible_to<double>;
+};
+
+}  // namespace bpcm

@@ -1,0 +1,41 @@
+#pragma once
+/// \file
+/// Compile-time checks of a model configuration: one struct names one policy per role
+/// (DESIGN.md). A configuration that misses a role or names a type that does not model it fails
+/// here with a message that starts with "bpcm:" and says what is missing, instead of a deep
+/// template error inside the step loop.
+
+#include "bpcm/core/concepts.hpp"
+
+namespace bpcm {
+
+template <class C>
+consteval bool check_config() {
+  static_assert(requires { C::dim; }, "bpcm: the Config must declare `static constexpr int dim`");
+  if constexpr (requires { C::dim; }) {
+    static_assert(C::dim == 2 || C::dim == 3, "bpcm: Config::dim must be 2 or 3");
+  }
+  static_assert(requires { typename C::element; },
+                "bpcm: the Config must name its element, e.g. `using element = bpcm::tri3;`");
+  if constexpr (requires { typename C::element; }) {
+    static_assert(element<typename C::element>,
+                  "bpcm: Config::element does not model bpcm::element (it needs dim, nodes, "
+                  "coordinates, signed_measure(x) and shape_gradients(x))");
+    if constexpr (element<typename C::element> && requires { C::dim; }) {
+      static_assert(C::element::dim == C::dim,
+                    "bpcm: Config::element is for another dimension than Config::dim");
+    }
+  }
+  static_assert(requires { typename C::block_law; },
+                "bpcm: the Config must name its block law, e.g. "
+                "`using block_law = bpcm::mohr_coulomb_softening;`");
+  if constexpr (requires { typename C::block_law; }) {
+    static_assert(block_law<typename C::block_law>,
+                  "bpcm: Config::block_law does not model bpcm::block_law (it needs params, "
+                  "state, update(p, s, stress, strain_increment), cohesion(p, s) and "
+                  "tensile_strength(p, s))");
+  }
+  return true;
+}
+
+}  // namespace bpcm

@@ -1,0 +1,5 @@
+#pragma once
+/// \file
+/// Module header: closest-feature and distance kernels (the paper's Eqs. 1–10).
+
+#include "bpcm/geometry/narrow_phase.hpp"

@@ -1,0 +1,88 @@
+# One test executable per module folder (tests/<module>/*.cpp), one CTest entry each, so that a
+# CI run stays short and new test files need no CMake edits.
+find_package(doctest REQUIRED)
+
+add_library(bpcm_doctest_main OBJECT doctest_main.cpp)
+target_link_libraries(bpcm_doctest_main PUBLIC doctest::doctest bpcm::bpcm)
+target_compile_options(bpcm_doctest_main PRIVATE ${bpcm_warnings})
+
+# bpcm_module_test(<module> [LINK targets...] [LABELS labels...])
+function(bpcm_module_test module)
+  cmake_parse_arguments(arg "" "" "LINK;LABELS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  set(target bpcm_test_${module})
+  add_executable(${target} ${sources})
+  target_link_libraries(${target} PRIVATE bpcm_doctest_main doctest::doctest bpcm::bpcm ${arg_LINK})
+  target_compile_options(${target} PRIVATE ${bpcm_warnings})
+  target_compile_definitions(${target} PRIVATE
+    BPCM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    BPCM_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  if(OpenMP_CXX_FOUND)
+    target_link_libraries(${target} PRIVATE OpenMP::OpenMP_CXX)
+  endif()
+  add_test(NAME ${module} COMMAND ${target})
+  set_tests_properties(${module} PROPERTIES LABELS "unit;${arg_LABELS}")
+endfunction()
+
+bpcm_module_test(core)
+bpcm_module_test(detect)
+bpcm_module_test(particle)
+bpcm_module_test(block)
+bpcm_module_test(couple)
+bpcm_module_test(io)
+if(TARGET bpcm::cgal)
+  bpcm_module_test(cgal LINK bpcm::cgal)
+endif()
+
+# ---- every public header compiles on its own (one TU each) and all together (ODR) ----
+file(GLOB_RECURSE bpcm_headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
+     ${PROJECT_SOURCE_DIR}/include/bpcm/*.hpp)
+set(header_sources "")
+set(all_includes "")
+foreach(header IN LISTS bpcm_headers)
+  if(header MATCHES "^bpcm/cgal" AND NOT TARGET bpcm::cgal)
+    continue()
+  endif()
+  string(MAKE_C_IDENTIFIER ${header} id)
+  set(tu ${CMAKE_CURRENT_BINARY_DIR}/headers/${id}.cpp)
+  file(CONFIGURE OUTPUT ${tu} CONTENT "#include \"${header}\"\n#include \"${header}\"\n")
+  list(APPEND header_sources ${tu})
+  string(APPEND all_includes "#include \"${header}\"\n")
+endforeach()
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/headers/all_headers.cpp
+     CONTENT "${all_includes}int main() { return 0; }\n")
+add_executable(bpcm_test_headers ${header_sources} ${CMAKE_CURRENT_BINARY_DIR}/headers/all_headers.cpp)
+target_link_libraries(bpcm_test_headers PRIVATE bpcm::bpcm)
+if(TARGET bpcm::cgal)
+  target_link_libraries(bpcm_test_headers PRIVATE bpcm::cgal)
+endif()
+target_compile_options(bpcm_test_headers PRIVATE ${bpcm_warnings})
+add_test(NAME headers COMMAND bpcm_test_headers)
+set_tests_properties(headers PROPERTIES LABELS "unit")
+
+# ---- a wrong configuration must fail to compile with a readable "bpcm:" message ----
+file(GLOB compile_fail_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/*.cpp)
+foreach(source IN LISTS compile_fail_sources)
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(bpcm_compile_fail_${name} EXCLUDE_FROM_ALL ${source})
+  target_link_libraries(bpcm_compile_fail_${name} PRIVATE bpcm::bpcm)
+  add_test(NAME compile_fail_${name}
+           COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target bpcm_compile_fail_${name})
+  # The expected diagnostic is the first line of the source file: `// expect: <text>`.
+  file(STRINGS ${source} expect_line LIMIT_COUNT 1 REGEX "^// expect: ")
+  string(REGEX REPLACE "^// expect: " "" expect "${expect_line}")
+  set_tests_properties(compile_fail_${name} PROPERTIES
+    PASS_REGULAR_EXPRESSION "${expect}" LABELS "compile_fail;no_sanitize")
+endforeach()
+
+# ---- packaging: install into a temporary prefix and build a consumer against it ----
+add_test(NAME package
+         COMMAND ${CMAKE_COMMAND}
+           -DBPCM_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+           -DBPCM_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_work
+           -DBPCM_WITH_CGAL=$<IF:$<TARGET_EXISTS:bpcm::cgal>,ON,OFF>
+           -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake)
+set_tests_properties(package PROPERTIES LABELS "package;no_sanitize" TIMEOUT 600)
