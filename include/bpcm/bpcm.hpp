@@ -5,3 +5,4 @@
 
 #include "bpcm/core.hpp"
 #include "bpcm/geometry.hpp"
+#include "bpcm/mesh.hpp"

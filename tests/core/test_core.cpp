@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <bpcm/core.hpp>
+#include <bpcm/mesh.hpp>
 #include <numbers>
 
 using namespace bpcm;
@@ -92,4 +93,32 @@ TEST_CASE("errors start with bpcm: and carry the value") {
   } catch (const error& e) {
     CHECK(std::string(e.what()) == "bpcm: element 7 is inverted (signed volume -0.5)");
   }
+}
+
+TEST_CASE("structured meshes are positively oriented and conforming") {
+  const auto r = structured_rectangle(vec<2>(0, 0), vec<2>(2, 1), 4, 2);
+  CHECK(r.nodes.size() == 15);
+  CHECK(r.cells.size() == 16);
+  double area = 0.0;
+  for (const auto& c : r.cells) {
+    const vec<2> a = r.nodes[c[1]] - r.nodes[c[0]], b = r.nodes[c[2]] - r.nodes[c[0]];
+    const double a2 = a.x() * b.y() - a.y() * b.x();
+    CHECK(a2 > 0.0);
+    area += 0.5 * a2;
+  }
+  CHECK(area == doctest::Approx(2.0));
+  CHECK(free_facets<2>(r.nodes, r.cells).size() == 12);  // perimeter edges
+
+  const auto b = structured_box(vec<3>(0, 0, 0), vec<3>(1, 1, 2), 2, 2, 3);
+  CHECK(b.cells.size() == 6 * 12);
+  double volume = 0.0;
+  for (const auto& c : b.cells) {
+    const vec<3>& p0 = b.nodes[c[0]];
+    const double v6 = (b.nodes[c[1]] - p0).cross(b.nodes[c[2]] - p0).dot(b.nodes[c[3]] - p0);
+    CHECK(v6 > 0.0);
+    volume += v6 / 6.0;
+  }
+  CHECK(volume == doctest::Approx(2.0));
+  // Conforming: boundary triangles are exactly 2 per boundary quad.
+  CHECK(free_facets<3>(b.nodes, b.cells).size() == 2 * (2 * (2 * 2) + 2 * (2 * 3) + 2 * (2 * 3)));
 }

@@ -22,8 +22,9 @@ namespace bpcm {
 enum class feature_kind : unsigned char { point = 0, edge = 1, face = 2 };
 
 /// A contact between a particle and one feature (vertex, edge, face) of a block.
-/// `weights[k]` belongs to the k-th node of the feature as it was passed to the kernel; only the
-/// first `node_count` (1 for a point, 2 for an edge, 3 for a face) are meaningful.
+/// `weights[k]` belongs to node `local[k]` of the feature as it was passed to the kernel (for
+/// particle_facet(): of the facet); only the first `node_count` (1 for a point, 2 for an edge,
+/// 3 for a face) are meaningful.
 template <int D>
 struct feature_hit {
   vec<D> normal;
@@ -32,6 +33,7 @@ struct feature_hit {
   std::array<double, 3> weights{0.0, 0.0, 0.0};
   feature_kind kind;
   int node_count;
+  std::array<int, 3> local{0, 1, 2};
 };
 
 namespace detail {
@@ -127,6 +129,38 @@ inline std::optional<feature_hit<3>> particle_face(const Eigen::Vector3d& centre
   const Eigen::Vector3d m = a + mx * e1 + my * e2;                 // Eq. 8
   const Eigen::Vector3d n = d >= 0.0 ? e3 : Eigen::Vector3d(-e3);
   return feature_hit<3>{n, m, std::abs(d) - radius, {wa, wb, wc}, feature_kind::face, 3};
+}
+
+/// The closest feature of one block facet (an edge in 2D, a triangle in 3D) that the particle
+/// touches: the facet interior, one of its edges or one of its vertices, each tested with the
+/// paper's kernel for that feature. The Voronoi regions of the features are disjoint, so the
+/// smallest distance among the kernels whose projection condition holds is the distance to the
+/// facet, and that kernel's hit is returned. `outward` (unit, optional) is used only when the
+/// centre lies exactly on a vertex, where no normal is defined.
+template <int D>
+std::optional<feature_hit<D>> particle_facet(const vec<D>& centre, double radius,
+                                             const std::array<vec<D>, D>& corners,
+                                             double tol = 0.0,
+                                             const vec<D>& outward = vec<D>::Zero()) {
+  std::optional<feature_hit<D>> best;
+  auto keep = [&best](std::optional<feature_hit<D>> hit, std::array<int, 3> local) {
+    if (hit && (!best || hit->gap < best->gap)) {
+      hit->local = local;
+      best = hit;
+    }
+  };
+  if constexpr (D == 3) {
+    keep(particle_face(centre, radius, corners[0], corners[1], corners[2], tol), {0, 1, 2});
+    for (int e = 0; e < 3; ++e) {
+      const int i = e, j = (e + 1) % 3;
+      keep(particle_edge<3>(centre, radius, corners[i], corners[j], tol), {i, j, 0});
+    }
+  } else {
+    keep(particle_edge<2>(centre, radius, corners[0], corners[1], tol), {0, 1, 0});
+  }
+  for (int v = 0; v < D; ++v)
+    keep(particle_point<D>(centre, radius, corners[v], tol, outward), {v, 0, 0});
+  return best;
 }
 
 /// A particle–particle contact: unit normal from particle a to particle b, the gap
