@@ -4,7 +4,7 @@ JOBS  ?= $(shell nproc)
 BUILD ?= build/release
 ASAN  ?= build/asan
 DEB_PACKAGES := cmake g++ make libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev doctest-dev \
-                libbenchmark-dev python3 python3-matplotlib python3-numpy
+                libbenchmark-dev python3 python3-matplotlib python3-numpy python3-meshio
 
 .PHONY: deps configure build demo test test-release test-asan bench format clean
 

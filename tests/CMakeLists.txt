@@ -1,6 +1,8 @@
 # One test executable per module folder (tests/<module>/*.cpp), one CTest entry each, so that a
 # CI run stays short and new test files need no CMake edits.
 find_package(doctest REQUIRED)
+# Debian's interpreter, which has python3-meshio (the independent VTK reader the io tests use).
+find_program(BPCM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 
 add_library(bpcm_doctest_main OBJECT doctest_main.cpp)
 target_link_libraries(bpcm_doctest_main PUBLIC doctest::doctest bpcm::bpcm)
@@ -19,7 +21,9 @@ function(bpcm_module_test module)
   target_compile_options(${target} PRIVATE ${bpcm_warnings})
   target_compile_definitions(${target} PRIVATE
     BPCM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-    BPCM_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+    BPCM_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
+    BPCM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    BPCM_PYTHON="${BPCM_PYTHON}")
   if(OpenMP_CXX_FOUND)
     target_link_libraries(${target} PRIVATE OpenMP::OpenMP_CXX)
   endif()

@@ -26,4 +26,6 @@ struct wrong_config {
 
 static_assert(bpcm::check_config<wrong_config>());
 
-int main() { return 0; }
+int main() {
+  return 0;
+}

@@ -81,8 +81,7 @@ TEST_CASE("free facets of a tetrahedron point outward whatever its node order") 
     const auto facets = free_facets<3>(x, {cell});
     REQUIRE(facets.size() == 4);
     const vec<3> centre(0.25, 0.25, 0.25);
-    for (const auto& f : facets)
-      CHECK(facet_normal<3>(x, f).dot(x[f.nodes[0]] - centre) > 0.0);
+    for (const auto& f : facets) CHECK(facet_normal<3>(x, f).dot(x[f.nodes[0]] - centre) > 0.0);
   }
 }
 

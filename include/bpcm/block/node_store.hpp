@@ -17,13 +17,13 @@ namespace bpcm {
 template <int D>
 struct node_store {
   static constexpr int dim = D;
-  std::vector<vec<D>> x;       ///< current position
-  std::vector<vec<D>> x0;      ///< reference (initial) position, for displacements
-  std::vector<vec<D>> v;       ///< velocity (leap-frog: at the half step)
-  std::vector<vec<D>> f;       ///< force accumulated in the current step
-  std::vector<double> m;       ///< lumped mass (sum of element contributions)
-  std::vector<std::uint8_t> fixed;     ///< bit k set: component k has a prescribed velocity
-  std::vector<vec<D>> v_prescribed;    ///< the prescribed velocity of the fixed components
+  std::vector<vec<D>> x;             ///< current position
+  std::vector<vec<D>> x0;            ///< reference (initial) position, for displacements
+  std::vector<vec<D>> v;             ///< velocity (leap-frog: at the half step)
+  std::vector<vec<D>> f;             ///< force accumulated in the current step
+  std::vector<double> m;             ///< lumped mass (sum of element contributions)
+  std::vector<std::uint8_t> fixed;   ///< bit k set: component k has a prescribed velocity
+  std::vector<vec<D>> v_prescribed;  ///< the prescribed velocity of the fixed components
 
   index size() const { return static_cast<index>(x.size()); }
 

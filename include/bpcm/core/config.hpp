@@ -11,12 +11,14 @@ namespace bpcm {
 
 template <class C>
 consteval bool check_config() {
-  static_assert(requires { C::dim; }, "bpcm: the Config must declare `static constexpr int dim`");
+  static_assert(
+      requires { C::dim; }, "bpcm: the Config must declare `static constexpr int dim`");
   if constexpr (requires { C::dim; }) {
     static_assert(C::dim == 2 || C::dim == 3, "bpcm: Config::dim must be 2 or 3");
   }
-  static_assert(requires { typename C::element; },
-                "bpcm: the Config must name its element, e.g. `using element = bpcm::tri3;`");
+  static_assert(
+      requires { typename C::element; },
+      "bpcm: the Config must name its element, e.g. `using element = bpcm::tri3;`");
   if constexpr (requires { typename C::element; }) {
     static_assert(element<typename C::element>,
                   "bpcm: Config::element does not model bpcm::element (it needs dim, nodes, "
@@ -26,9 +28,10 @@ consteval bool check_config() {
                     "bpcm: Config::element is for another dimension than Config::dim");
     }
   }
-  static_assert(requires { typename C::block_law; },
-                "bpcm: the Config must name its block law, e.g. "
-                "`using block_law = bpcm::mohr_coulomb_softening;`");
+  static_assert(
+      requires { typename C::block_law; },
+      "bpcm: the Config must name its block law, e.g. "
+      "`using block_law = bpcm::mohr_coulomb_softening;`");
   if constexpr (requires { typename C::block_law; }) {
     static_assert(block_law<typename C::block_law>,
                   "bpcm: Config::block_law does not model bpcm::block_law (it needs params, "

@@ -67,9 +67,12 @@ std::optional<feature_hit<D>> particle_point(const vec<D>& centre, double radius
 /// Eqs. 3–5: the projection k of the centre p on edge ij must lie strictly between i and j
 /// (V_ki · V_kj < 0, Eq. 4) and d = |V_ip · n| < R + tol (Eq. 3, here ≤ so that touching counts,
 /// as for the other two kernels). Weights w_i = d_jk/d_ij, w_j = d_ik/d_ij (Eq. 5).
+/// A centre exactly on the edge has no defined normal; `fallback_normal` (unit, e.g. the outward
+/// normal of the block facet) is used then, else a direction perpendicular to the edge.
 template <int D>
 std::optional<feature_hit<D>> particle_edge(const vec<D>& centre, double radius, const vec<D>& a,
-                                            const vec<D>& b, double tol = 0.0) {
+                                            const vec<D>& b, double tol = 0.0,
+                                            const vec<D>& fallback_normal = vec<D>::Zero()) {
   detail::check_particle(radius, tol);
   const vec<D> ab = b - a;
   const double len2 = ab.squaredNorm();
@@ -85,7 +88,9 @@ std::optional<feature_hit<D>> particle_edge(const vec<D>& centre, double radius,
   vec<D> n;
   if (d > 0.0) {
     n = v / d;
-  } else {  // centre on the edge line: take the in-plane (2D) or any perpendicular direction
+  } else if (fallback_normal.norm() > 0.5) {  // centre on the edge: the caller's outward side
+    n = fallback_normal;
+  } else {  // no outward side given: the in-plane (2D) or any perpendicular direction
     if constexpr (D == 2) {
       n = vec<D>(ab.y(), -ab.x()).normalized();
     } else {
@@ -126,7 +131,7 @@ inline std::optional<feature_hit<3>> particle_face(const Eigen::Vector3d& centre
   const double wc = (bx * my) / det;
   const double wa = 1.0 - wb - wc;
   if (!(wa > 0.0 && wb > 0.0 && wc > 0.0)) return std::nullopt;  // Eq. 10
-  const Eigen::Vector3d m = a + mx * e1 + my * e2;                 // Eq. 8
+  const Eigen::Vector3d m = a + mx * e1 + my * e2;               // Eq. 8
   const Eigen::Vector3d n = d >= 0.0 ? e3 : Eigen::Vector3d(-e3);
   return feature_hit<3>{n, m, std::abs(d) - radius, {wa, wb, wc}, feature_kind::face, 3};
 }
@@ -136,11 +141,10 @@ inline std::optional<feature_hit<3>> particle_face(const Eigen::Vector3d& centre
 /// paper's kernel for that feature. The Voronoi regions of the features are disjoint, so the
 /// smallest distance among the kernels whose projection condition holds is the distance to the
 /// facet, and that kernel's hit is returned. `outward` (unit, optional) is used only when the
-/// centre lies exactly on a vertex, where no normal is defined.
+/// centre lies exactly on a vertex or an edge, where no normal is defined.
 template <int D>
 std::optional<feature_hit<D>> particle_facet(const vec<D>& centre, double radius,
-                                             const std::array<vec<D>, D>& corners,
-                                             double tol = 0.0,
+                                             const std::array<vec<D>, D>& corners, double tol = 0.0,
                                              const vec<D>& outward = vec<D>::Zero()) {
   std::optional<feature_hit<D>> best;
   auto keep = [&best](std::optional<feature_hit<D>> hit, std::array<int, 3> local) {
@@ -153,10 +157,10 @@ std::optional<feature_hit<D>> particle_facet(const vec<D>& centre, double radius
     keep(particle_face(centre, radius, corners[0], corners[1], corners[2], tol), {0, 1, 2});
     for (int e = 0; e < 3; ++e) {
       const int i = e, j = (e + 1) % 3;
-      keep(particle_edge<3>(centre, radius, corners[i], corners[j], tol), {i, j, 0});
+      keep(particle_edge<3>(centre, radius, corners[i], corners[j], tol, outward), {i, j, 0});
     }
   } else {
-    keep(particle_edge<2>(centre, radius, corners[0], corners[1], tol), {0, 1, 0});
+    keep(particle_edge<2>(centre, radius, corners[0], corners[1], tol, outward), {0, 1, 0});
   }
   for (int v = 0; v < D; ++v)
     keep(particle_point<D>(centre, radius, corners[v], tol, outward), {v, 0, 0});

@@ -71,9 +71,8 @@ inline simplex_mesh<3> structured_box(const vec<3>& lo, const vec<3>& hi, int nx
             cell[s + 1] = id(i + step[0], j + step[1], k + step[2]);
           }
           const vec<3>& p0 = m.nodes[cell[0]];
-          const double v6 = (m.nodes[cell[1]] - p0)
-                                .cross(m.nodes[cell[2]] - p0)
-                                .dot(m.nodes[cell[3]] - p0);
+          const double v6 =
+              (m.nodes[cell[1]] - p0).cross(m.nodes[cell[2]] - p0).dot(m.nodes[cell[3]] - p0);
           if (v6 < 0.0) std::swap(cell[2], cell[3]);
           m.cells.push_back(cell);
         }
