@@ -51,6 +51,22 @@ concept block_law = requires {
   { L::tensile_strength(p, s) } -> std::convertible_to<double>;
 };
 
+/// Candidate pairs produced by a broad phase (defined in detect/candidates.hpp).
+template <int D>
+struct candidate_pairs;
+
+/// A broad phase for dimension D: `b.find(centres, radii, facet_boxes, margin, out)` fills `out`
+/// with every particle pair whose boxes centre ± (r + margin) overlap (i < j) and every
+/// (particle, facet) pair whose particle box overlaps the facet box, both sorted and without
+/// duplicates, so that any two broad phases give identical candidates (detect/candidates.hpp).
+/// `find` may keep buffers between calls (it is non-const) but must not depend on earlier calls.
+template <class B, int D>
+concept broad_phase = requires(B& b, std::span<const vec<D>> centres, std::span<const double> radii,
+                               std::span<const aabb<D>> facet_boxes, double margin,
+                               candidate_pairs<D>& out) {
+  { b.find(centres, radii, facet_boxes, margin, out) };
+};
+
 /// Damping applied to the unbalanced force of one degree of freedom: (force, velocity) → force.
 template <class P>
 concept damping_policy = requires(const P& p, double force, double velocity) {
