@@ -3,9 +3,11 @@
 /// The one exception type of the library. Every message starts with "bpcm: " and names the
 /// entity and the offending value, so that a user can find the bad input at once.
 
+#include <charconv>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 namespace bpcm {
@@ -16,11 +18,24 @@ class error : public std::runtime_error {
 };
 
 namespace detail {
+/// Streams one part; a floating-point value is written in its shortest round-trip form
+/// (0.7, not 0.69999999999999996) so that messages show the value the user typed.
+template <class Part>
+void put(std::ostringstream& out, Part&& part) {
+  if constexpr (std::is_floating_point_v<std::remove_cvref_t<Part>>) {
+    char buffer[32];
+    const auto result = std::to_chars(buffer, buffer + sizeof buffer, part);
+    out.write(buffer, result.ptr - buffer);
+  } else {
+    out << std::forward<Part>(part);
+  }
+}
+
 template <class... Parts>
 std::string concat(Parts&&... parts) {
   std::ostringstream out;
   out.precision(17);
-  (out << ... << std::forward<Parts>(parts));
+  (put(out, std::forward<Parts>(parts)), ...);
   return out.str();
 }
 }  // namespace detail

@@ -1,0 +1,94 @@
+#include <doctest/doctest.h>
+
+#include <bpcm/couple/semi_spring.hpp>
+#include <bpcm/mesh/structured.hpp>
+
+using namespace bpcm;
+
+TEST_CASE("semi-springs sit indented on their facets with the tributary area") {
+  std::vector<vec<2>> x{{0, 0}, {2, 0}, {0, 1}};
+  std::vector<facet<2>> facets{{{0, 1}, 0}};
+  const auto springs = make_semi_springs<2>(x, facets, 0.1);
+  REQUIRE(springs.size() == 2);
+  CHECK(springs[0].area == doctest::Approx(1.0));  // half of the 2 m edge
+  const vec<2> p0 = facet_point<2>(x, facets[0], springs[0].weights);
+  const vec<2> p1 = facet_point<2>(x, facets[0], springs[1].weights);
+  CHECK(p0.x() == doctest::Approx(0.1));  // 0 + 0.1 (1 − 0)
+  CHECK(p1.x() == doctest::Approx(1.9));
+  CHECK_THROWS_WITH(make_semi_springs<2>(x, facets, 0.7),
+                    doctest::Contains("indentation must lie in (0, 0.5), got 0.7"));
+
+  std::vector<vec<3>> y{{0, 0, 0}, {3, 0, 0}, {0, 3, 0}};
+  std::vector<facet<3>> tri{{{0, 1, 2}, 0}};
+  const auto s3 = make_semi_springs<3>(y, tri, 0.3);
+  REQUIRE(s3.size() == 3);
+  CHECK(s3[1].area == doctest::Approx(1.5));  // 4.5 / 3
+  const vec<3> q = facet_point<3>(y, tri[0], s3[1].weights);
+  CHECK(q.x() == doctest::Approx(3.0 + 0.3 * (1.0 - 3.0)));
+  CHECK(q.y() == doctest::Approx(0.3 * 1.0));
+}
+
+TEST_CASE("semi-spring against a target edge: inside, gap sign and projection") {
+  const std::array<vec<2>, 2> target{vec<2>(0, 0), vec<2>(4, 0)};
+  const vec<2> n(0, 1);
+  auto hit = semi_spring_target<2>(vec<2>(1, -0.01), target, n, 0.0, 0.5);
+  REQUIRE(hit);
+  CHECK(hit->gap == doctest::Approx(-0.01));
+  CHECK(hit->target_weights[1] == doctest::Approx(0.25));
+  CHECK(hit->target_point.y() == doctest::Approx(0.0));
+  CHECK_FALSE(semi_spring_target<2>(vec<2>(1, 0.01), target, n, 0.0, 0.5));     // a gap
+  CHECK(semi_spring_target<2>(vec<2>(1, 0.01), target, n, 0.02, 0.5));          // within tol
+  CHECK_FALSE(semi_spring_target<2>(vec<2>(4.0, -0.01), target, n, 0.0, 0.5));  // at the end
+  CHECK_FALSE(semi_spring_target<2>(vec<2>(1, -0.6), target, n, 0.0, 0.5));     // too deep
+}
+
+TEST_CASE("semi-edge against a crossing target edge in 3D") {
+  const Eigen::Vector3d up(0, 0, 1);
+  auto hit = semi_edge_target({-1, 0, -0.02}, {1, 0, -0.02}, {0, -1, 0}, {0, 1, 0}, up, 0.0, 0.5);
+  REQUIRE(hit);
+  CHECK(hit->normal.z() == doctest::Approx(1.0));
+  CHECK(hit->gap == doctest::Approx(-0.02));
+  CHECK(hit->mother_weights[1] == doctest::Approx(0.5));
+  CHECK(hit->target_weights[1] == doctest::Approx(0.5));
+  // Parallel edges are left to the semi-springs.
+  CHECK_FALSE(semi_edge_target({-1, 0, -0.02}, {1, 0, -0.02}, {-1, 0, 0}, {1, 0, 0}, up, 0, 0.5));
+}
+
+TEST_CASE("a block resting on a bed: every semi-spring of its bottom facet finds the bed once") {
+  // Bed: 4 x 1 rectangle (body 0); block: 1 x 1 square on top of it (body 1), sharing no nodes.
+  auto bed = structured_rectangle(vec<2>(0, 0), vec<2>(4, 1), 4, 1);
+  auto top = structured_rectangle(vec<2>(1.5, 1), vec<2>(2.5, 2), 1, 1);
+  std::vector<vec<2>> x = bed.nodes;
+  std::vector<std::array<bpcm::index, 3>> cells = bed.cells;
+  std::vector<int> body(bed.cells.size(), 0);
+  const bpcm::index offset = static_cast<bpcm::index>(x.size());
+  x.insert(x.end(), top.nodes.begin(), top.nodes.end());
+  for (auto c : top.cells) {
+    for (auto& n : c) n += offset;
+    cells.push_back(c);
+    body.push_back(1);
+  }
+  x[offset + 0].y() -= 1e-4;  // a slight overlap at the block's bottom
+  x[offset + 1].y() -= 1e-4;
+  const auto facets = free_facets<2>(x, cells);
+  const auto springs = make_semi_springs<2>(x, facets, 0.05);
+  std::vector<std::pair<bpcm::index, bpcm::index>> all;
+  for (bpcm::index s = 0; s < static_cast<bpcm::index>(springs.size()); ++s)
+    for (bpcm::index f = 0; f < static_cast<bpcm::index>(facets.size()); ++f)
+      all.emplace_back(s, f);
+  std::vector<block_contact<2>> contacts;
+  semi_spring_contacts<2>(x, facets, body, springs, all, 0.0, 0.1, contacts);
+  // Body 0 (the bed) is the mother: its top-edge semi-springs at x = 1.05, 1.95, 2.05, 2.95
+  // (indent 0.05 on edges [1,2] and [2,3]) hit the block's bottom edge where they lie under it,
+  // i.e. inside (1.5, 2.5): the two at 1.95 and 2.05, each carrying half an edge (0.5 m).
+  double area = 0.0;
+  for (const auto& c : contacts) {
+    CHECK(body[facets[c.mother_facet].cell] == 0);
+    CHECK(body[facets[c.son_facet].cell] == 1);
+    CHECK(c.hit.normal.y() == doctest::Approx(-1.0));
+    CHECK(c.hit.gap == doctest::Approx(-1e-4));
+    area += c.area;
+  }
+  CHECK(contacts.size() == 2);
+  CHECK(area == doctest::Approx(1.0));
+}
