@@ -23,8 +23,7 @@ struct local_damping {
   double alpha = 0.8;
 
   explicit local_damping(double a = 0.8) : alpha(a) {
-    require(a >= 0.0 && a < 1.0, "local_damping: the coefficient alpha must be in [0, 1), got ",
-            a);
+    require(a >= 0.0 && a < 1.0, "local_damping: the coefficient alpha must be in [0, 1), got ", a);
   }
   double damp(double force, double velocity) const {
     const double s = velocity > 0.0 ? 1.0 : (velocity < 0.0 ? -1.0 : 0.0);
