@@ -1,0 +1,8 @@
+#pragma once
+/// \file
+/// Module header: input and output (Gmsh meshes, VTK frames, CSV monitors, progress line).
+
+#include "bpcm/io/csv.hpp"
+#include "bpcm/io/gmsh.hpp"
+#include "bpcm/io/progress.hpp"
+#include "bpcm/io/vtk.hpp"
