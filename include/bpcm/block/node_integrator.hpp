@@ -1,0 +1,28 @@
+#pragma once
+/// \file
+/// Central-difference (leap-frog) update of block nodes (THEORY.md §2.2):
+///   v^{n+1/2} = v^{n−1/2} + Δt · damp(F^n, v^{n−1/2}) / m,   x^{n+1} = x^n + Δt v^{n+1/2}.
+/// Components with a prescribed velocity take it instead (fixed nodes, rollers, platens).
+
+#include "bpcm/block/node_store.hpp"
+#include "bpcm/core/concepts.hpp"
+
+namespace bpcm {
+
+template <int D, damping_policy Damping>
+void leapfrog_nodes(node_store<D>& n, const Damping& damping, double dt) {
+  const index count = n.size();
+  for (index i = 0; i < count; ++i) {
+    const double m = n.m[i];
+    for (int k = 0; k < D; ++k) {
+      if (n.is_fixed(i, k)) {
+        n.v[i][k] = n.v_prescribed[i][k];
+      } else if (m > 0.0) {
+        n.v[i][k] += dt * damping.damp(n.f[i][k], n.v[i][k]) / m;
+      }
+    }
+    n.x[i] += dt * n.v[i];
+  }
+}
+
+}  // namespace bpcm

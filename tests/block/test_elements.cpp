@@ -1,0 +1,216 @@
+// Element kinematics, patch tests and mesh validation for tri3 and tet4 (THEORY.md §2.1–2.3).
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "bpcm/block.hpp"
+#include "bpcm/law.hpp"
+#include "bpcm/mesh/structured.hpp"
+
+namespace {
+
+std::string message_of(auto&& f) {
+  try {
+    f();
+  } catch (const bpcm::error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+/// Moves interior nodes by up to a fifth of the spacing so the patch is irregular.
+template <int D>
+void jitter_interior(bpcm::simplex_mesh<D>& m, double spacing, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-0.2 * spacing, 0.2 * spacing);
+  bpcm::aabb<D> box;
+  for (const auto& p : m.nodes) box.expand(p);
+  for (auto& p : m.nodes) {
+    const bool boundary =
+        ((p - box.lo).array().abs() < 1e-12).any() || ((p - box.hi).array().abs() < 1e-12).any();
+    if (!boundary)
+      for (int k = 0; k < D; ++k) p[k] += u(rng);
+  }
+}
+
+bpcm::block_material<bpcm::linear_elastic> rock() {
+  return {2500.0, {bpcm::elastic_moduli::from_young_poisson(30e9, 0.25)}};
+}
+
+/// Patch test: nodal velocities of a linear field v = A x + b over one unit time step give the
+/// exact constant strain sym(A), the stress D:sym(A) in every element, and internal forces that
+/// cancel at every interior node.
+template <class E>
+void patch_test(bpcm::simplex_mesh<E::dim> mesh) {
+  constexpr int D = E::dim;
+  bpcm::block_system<E, bpcm::linear_elastic> sys;
+  sys.add_body(mesh, rock());
+  bpcm::mat<D> a;
+  bpcm::vec<D> b;
+  if constexpr (D == 2) {
+    a << 1.0e-4, 3.0e-5, -2.0e-5, -2.5e-4;
+    b << 1e-3, -2e-3;
+  } else {
+    a << 1.0e-4, 3.0e-5, 1.0e-5, -2.0e-5, -2.5e-4, 4.0e-5, 2.0e-5, -3.0e-5, 1.5e-4;
+    b << 1e-3, -2e-3, 5e-4;
+  }
+  for (bpcm::index i = 0; i < sys.nodes.size(); ++i) sys.nodes.v[i] = a * sys.nodes.x[i] + b;
+  sys.clear_forces();
+  sys.add_internal_forces(1.0);
+  const bpcm::voigt strain = bpcm::strain_voigt(bpcm::embed3<D>(0.5 * (a + a.transpose())));
+  const bpcm::voigt stress = rock().law.elastic.stress_increment(strain);
+  for (bpcm::index e = 0; e < sys.elements.size(); ++e) {
+    const auto x = sys.coordinates(e);
+    const auto g = E::shape_gradients(x);
+    std::array<bpcm::vec<D>, E::nodes> v;
+    for (int k = 0; k < E::nodes; ++k) v[k] = a * x[k] + b;
+    const bpcm::voigt de = bpcm::strain_increment<D>(bpcm::velocity_gradient<E>(g, v), 1.0);
+    CHECK((de - strain).norm() <= 1e-12 * strain.norm());
+    CHECK((sys.elements.stress[e] - stress).norm() <= 1e-12 * stress.norm());
+  }
+  // Force scale: the force one element's stress puts on one of its nodes.
+  const double scale = stress.norm() * std::pow(sys.elements.volume0[0], (D - 1.0) / D);
+  bpcm::aabb<D> box;
+  for (const auto& p : mesh.nodes) box.expand(p);
+  int interior = 0;
+  double boundary_force = 0.0;
+  for (bpcm::index i = 0; i < sys.nodes.size(); ++i) {
+    const auto& p = sys.nodes.x0[i];
+    const bool boundary =
+        ((p - box.lo).array().abs() < 1e-12).any() || ((p - box.hi).array().abs() < 1e-12).any();
+    if (boundary) {
+      boundary_force = std::max(boundary_force, sys.nodes.f[i].norm());
+      continue;
+    }
+    ++interior;
+    CHECK(sys.nodes.f[i].norm() <= 1e-10 * scale);
+  }
+  CHECK(interior > 0);
+  CHECK(boundary_force > 0.1 * scale);  // the boundary carries the traction: not a vacuous test
+}
+
+}  // namespace
+
+TEST_CASE("tri3 shape gradients, area, mass and altitude") {
+  const bpcm::tri3::coordinates x{bpcm::vec<2>(0, 0), bpcm::vec<2>(2, 0), bpcm::vec<2>(0, 1)};
+  CHECK(bpcm::tri3::signed_measure(x) == doctest::Approx(1.0));
+  const auto g = bpcm::tri3::shape_gradients(x);
+  CHECK((g.rowwise().sum()).norm() < 1e-15);  // partition of unity
+  // ∇N_i · x_j = δ_ij − 1/3 summed appropriately: check N reproduces x, i.e. Σ x_i ∇N_iᵀ = I.
+  Eigen::Matrix2d id = Eigen::Matrix2d::Zero();
+  for (int i = 0; i < 3; ++i) id += x[i] * g.col(i).transpose();
+  CHECK((id - Eigen::Matrix2d::Identity()).norm() < 1e-14);
+  // Smallest altitude: from the right angle onto the hypotenuse, 2A/L = 2/√5.
+  CHECK(bpcm::smallest_altitude<bpcm::tri3>(g) == doctest::Approx(2.0 / std::sqrt(5.0)));
+  CHECK(bpcm::lumped_node_mass<bpcm::tri3>(2500.0, 1.0) == doctest::Approx(2500.0 / 3));
+  // CST internal force in closed form: f_ix = −(b_i σxx + c_i σxy)/2, f_iy = −(c_i σyy + b_i
+  // σxy)/2.
+  bpcm::voigt s;
+  s << -3.0, 2.0, 0.5, 0, 0, 1.5;
+  const auto f = bpcm::internal_forces<bpcm::tri3>(g, 1.0, s);
+  for (int i = 0; i < 3; ++i) {
+    const auto& pj = x[(i + 1) % 3];
+    const auto& pk = x[(i + 2) % 3];
+    const double bi = pj.y() - pk.y(), ci = pk.x() - pj.x();
+    CHECK(f(0, i) == doctest::Approx(-0.5 * (bi * s[0] + ci * s[5])));
+    CHECK(f(1, i) == doctest::Approx(-0.5 * (ci * s[1] + bi * s[5])));
+  }
+}
+
+TEST_CASE("tet4 shape gradients, volume and altitude") {
+  const bpcm::tet4::coordinates x{bpcm::vec<3>(0, 0, 0), bpcm::vec<3>(1, 0, 0),
+                                  bpcm::vec<3>(0, 1, 0), bpcm::vec<3>(0, 0, 1)};
+  CHECK(bpcm::tet4::signed_measure(x) == doctest::Approx(1.0 / 6.0));
+  const auto g = bpcm::tet4::shape_gradients(x);
+  CHECK((g.rowwise().sum()).norm() < 1e-15);
+  Eigen::Matrix3d id = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < 4; ++i) id += x[i] * g.col(i).transpose();
+  CHECK((id - Eigen::Matrix3d::Identity()).norm() < 1e-14);
+  // Altitude from the origin onto the face x + y + z = 1: 1/√3 = 3V/S.
+  CHECK(bpcm::smallest_altitude<bpcm::tet4>(g) == doctest::Approx(1.0 / std::sqrt(3.0)));
+  // FLAC3D form ∇N_i = −S_i n_i/(3V): for node 1, the face x = 0 has S n = (−1/2, 0, 0).
+  CHECK(g(0, 1) == doctest::Approx(0.5 / (3.0 / 6.0)));
+}
+
+TEST_CASE("Jaumann rotation turns the stress with a rigid spin") {
+  // Spin ω about z: L = [[0, −ω], [ω, 0]]. A uniaxial stress along x turns with the body.
+  bpcm::voigt s;
+  s << -1e6, 0, 0, 0, 0, 0;
+  Eigen::Matrix2d l;
+  const double w = 0.3;
+  l << 0, -w, w, 0;
+  const int steps = 1000;
+  const double dt = (std::acos(-1.0) / 4) / w / steps;  // 45° in total
+  for (int i = 0; i < steps; ++i) bpcm::jaumann_rotate<2>(s, l, dt);
+  CHECK(s[0] == doctest::Approx(-0.5e6).epsilon(2e-3));
+  CHECK(s[1] == doctest::Approx(-0.5e6).epsilon(2e-3));
+  CHECK(s[5] == doctest::Approx(-0.5e6).epsilon(2e-3));
+  CHECK(s[2] == 0.0);
+}
+
+TEST_CASE("patch test tri3 (irregular mesh)") {
+  auto m = bpcm::structured_rectangle({0, 0}, {1, 2}, 5, 8);
+  jitter_interior(m, 0.2, 7);
+  patch_test<bpcm::tri3>(m);
+}
+
+TEST_CASE("patch test tet4 (irregular mesh)") {
+  auto m = bpcm::structured_box({0, 0, 0}, {1, 1, 2}, 3, 3, 5);
+  jitter_interior(m, 1.0 / 3, 11);
+  patch_test<bpcm::tet4>(m);
+}
+
+TEST_CASE("lumped masses add up to the body mass") {
+  bpcm::block_system<bpcm::tet4, bpcm::linear_elastic> sys;
+  sys.add_body(bpcm::structured_box({0, 0, 0}, {0.1, 0.1, 0.2}, 2, 2, 4), rock());
+  double total = 0.0;
+  for (double m : sys.nodes.m) total += m;
+  CHECK(total == doctest::Approx(2500.0 * 0.002).epsilon(1e-12));
+  // Courant limit: h_min / C_p with C_p = √((K + 4G/3)/ρ) = √(36e9/2500).
+  // Kuhn tets of a cube of side a: the smallest altitude is a/√2 (e.g. from (a,0,0) onto x = y).
+  const double h = 0.05 / std::sqrt(2.0);
+  CHECK(sys.critical_time_step() == doctest::Approx(h / std::sqrt(36e9 / 2500.0)).epsilon(1e-9));
+}
+
+TEST_CASE("inverted, degenerate and ill-connected elements are rejected") {
+  bpcm::simplex_mesh<2> m;
+  m.nodes = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {2, 0}};
+  m.cells = {{0, 1, 2}, {0, 3, 2}};  // the second is clockwise
+  bpcm::block_system<bpcm::tri3, bpcm::linear_elastic> sys;
+  std::string msg = message_of([&] { sys.add_body(m, rock()); });
+  CHECK(has(msg, "bpcm: body 0: tri3 element 1 is inverted (signed area -0.5)"));
+  m.cells = {{0, 1, 2}, {0, 1, 4}};  // collinear nodes
+  msg = message_of([&] { sys.add_body(m, rock()); });
+  CHECK(has(msg, "tri3 element 1 is degenerate (signed area 0)"));
+  m.cells = {{0, 1, 7}};
+  msg = message_of([&] { sys.add_body(m, rock()); });
+  CHECK(has(msg, "tri3 element 0 refers to node 7 but the mesh has 5 nodes"));
+  CHECK(sys.bodies.empty());  // nothing was added by the failed calls
+  CHECK(sys.nodes.size() == 0);
+
+  bpcm::simplex_mesh<3> t;
+  t.nodes = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  t.cells = {{0, 2, 1, 3}};
+  bpcm::block_system<bpcm::tet4, bpcm::linear_elastic> sys3;
+  msg = message_of([&] { sys3.add_body(t, rock()); });
+  CHECK(has(msg, "tet4 element 0 is inverted (signed volume -0.16666666666666666)"));
+
+  auto bad = rock();
+  bad.density = -1;
+  msg = message_of([&] { sys.add_body(bpcm::structured_rectangle({0, 0}, {1, 1}, 1, 1), bad); });
+  CHECK(has(msg, "body 0: density must be > 0, got -1"));
+}
+
+TEST_CASE("an element turned inside out during a step is reported") {
+  bpcm::block_system<bpcm::tri3, bpcm::linear_elastic> sys;
+  sys.add_body(bpcm::structured_rectangle({0, 0}, {1, 1}, 1, 1), rock());
+  sys.nodes.x[2] = bpcm::vec<2>(-1, -1);  // push a corner through the opposite diagonal
+  const std::string msg = message_of([&] { sys.step(1e-6); });
+  CHECK(has(msg, "turned inside out during the step (signed area"));
+}
