@@ -11,6 +11,7 @@ struct not_a_law {
 struct fake_element {
   static constexpr int dim = 2;
   static constexpr int nodes = 3;
+  static constexpr const char* name = "fake_element";
   using coordinates = std::array<Eigen::Vector2d, 3>;
   static double signed_measure(const coordinates&) { return 1.0; }
   static Eigen::Matrix<double, 2, 3> shape_gradients(const coordinates&) {

@@ -28,10 +28,14 @@ concept dimension_traits = requires {
 /// A finite element over straight-sided simplices: its dimension, its node count, its measure
 /// (signed area/volume from node coordinates; positive when correctly oriented) and the
 /// gradients of its shape functions (one column per node).
+/// Its `name` appears in error messages. Everything else an element needs (velocity gradient,
+/// internal forces, lumped mass, Courant length) is written once from these in
+/// block/element_kinematics.hpp.
 template <class E>
 concept element = requires {
   { E::dim } -> std::convertible_to<int>;
   { E::nodes } -> std::convertible_to<int>;
+  { E::name } -> std::convertible_to<const char*>;
   typename E::coordinates;  // std::array<vec<dim>, nodes>
 } && requires(const typename E::coordinates& x) {
   { E::signed_measure(x) } -> std::convertible_to<double>;
@@ -40,7 +44,8 @@ concept element = requires {
 
 /// A block constitutive law as a stateless kernel: run-time parameters, per-element state, and
 /// an update that maps the old stress and a strain increment (Voigt-6, tension positive) to the
-/// new stress. It reports the current cohesion and tensile strength, which drive replacement.
+/// new stress. It reports the current cohesion and tensile strength, which drive replacement,
+/// the state of a fresh element, and its P-wave modulus K + 4G/3 for the Courant time step.
 template <class L>
 concept block_law = requires {
   typename L::params;
@@ -49,6 +54,8 @@ concept block_law = requires {
   { L::update(p, s, stress, de) };
   { L::cohesion(p, s) } -> std::convertible_to<double>;
   { L::tensile_strength(p, s) } -> std::convertible_to<double>;
+  { L::initial_state(p) } -> std::convertible_to<typename L::state>;
+  { L::p_wave_modulus(p) } -> std::convertible_to<double>;
 };
 
 /// Candidate pairs produced by a broad phase (defined in detect/candidates.hpp).

@@ -21,7 +21,7 @@ consteval bool check_config() {
       "bpcm: the Config must name its element, e.g. `using element = bpcm::tri3;`");
   if constexpr (requires { typename C::element; }) {
     static_assert(element<typename C::element>,
-                  "bpcm: Config::element does not model bpcm::element (it needs dim, nodes, "
+                  "bpcm: Config::element does not model bpcm::element (it needs dim, nodes, name, "
                   "coordinates, signed_measure(x) and shape_gradients(x))");
     if constexpr (element<typename C::element> && requires { C::dim; }) {
       static_assert(C::element::dim == C::dim,
@@ -35,8 +35,8 @@ consteval bool check_config() {
   if constexpr (requires { typename C::block_law; }) {
     static_assert(block_law<typename C::block_law>,
                   "bpcm: Config::block_law does not model bpcm::block_law (it needs params, "
-                  "state, update(p, s, stress, strain_increment), cohesion(p, s) and "
-                  "tensile_strength(p, s))");
+                  "state, update(p, s, stress, strain_increment), cohesion(p, s), "
+                  "tensile_strength(p, s), initial_state(p) and p_wave_modulus(p))");
   }
   return true;
 }
