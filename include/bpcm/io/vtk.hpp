@@ -10,11 +10,11 @@
 /// name and renamed into place, so a crash mid-write never leaves a truncated frame or collection.
 
 #include <bit>
-#include <cstring>
-#include <sstream>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -73,7 +73,10 @@ class unstructured_grid {
   static field make_field(std::string name, const Range& range) {
     field f{std::move(name), 1, {}};
     for (const auto& item : range) {
-      if constexpr (requires { item.size(); item[0]; }) {
+      if constexpr (requires {
+                      item.size();
+                      item[0];
+                    }) {
         f.components = static_cast<int>(item.size());
         for (int k = 0; k < f.components; ++k) f.values.push_back(static_cast<double>(item[k]));
       } else {
@@ -103,11 +106,12 @@ class unstructured_grid {
     auto reals = [p](const std::vector<double>& v) {
       return p == precision::float32 ? pack<float>(v) : pack<double>(v);
     };
-    xml += "<?xml version=\"1.0\"?>\n"
-           "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-           "header_type=\"UInt64\">\n  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"" +
-           std::to_string(point_count()) + "\" NumberOfCells=\"" + std::to_string(cell_count()) +
-           "\">\n";
+    xml +=
+        "<?xml version=\"1.0\"?>\n"
+        "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+        "header_type=\"UInt64\">\n  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"" +
+        std::to_string(point_count()) + "\" NumberOfCells=\"" + std::to_string(cell_count()) +
+        "\">\n";
     xml += "      <PointData>\n";
     for (const auto& f : point_fields_) array(real, f.name, f.components, reals(f.values));
     xml += "      </PointData>\n      <CellData>\n";
@@ -118,8 +122,9 @@ class unstructured_grid {
     array("Int64", "connectivity", 1, pack<std::int64_t>(connectivity_));
     array("Int64", "offsets", 1, pack<std::int64_t>(offsets_));
     array("UInt8", "types", 1, pack<std::uint8_t>(types_));
-    xml += "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n"
-           "  <AppendedData encoding=\"raw\">\n   _";
+    xml +=
+        "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n"
+        "  <AppendedData encoding=\"raw\">\n   _";
     std::string tail = "\n  </AppendedData>\n</VTKFile>\n";
     write_atomically(path, xml + blob + tail);
   }
@@ -150,8 +155,7 @@ class unstructured_grid {
   }
   static void check_fields(const std::vector<field>& fields, std::size_t count, const char* kind) {
     for (const auto& f : fields)
-      require(f.components > 0 &&
-                  f.values.size() == count * static_cast<std::size_t>(f.components),
+      require(f.components > 0 && f.values.size() == count * static_cast<std::size_t>(f.components),
               "vtk ", kind, " field '", f.name, "' has ", f.values.size(), " values for ", count,
               " ", kind, "s of ", f.components, " components");
   }
@@ -171,7 +175,8 @@ class pvd_series {
   /// Registers `frame` (a path relative to the .pvd's folder is stored) at `time`; `part`
   /// separates blocks, particles and contacts of the same frame.
   void add(double time, const std::filesystem::path& frame, int part = 0) {
-    entries_.push_back({time, std::filesystem::relative(frame, path_.parent_path()).string(), part});
+    entries_.push_back(
+        {time, std::filesystem::relative(frame, path_.parent_path()).string(), part});
     std::string xml =
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" "
         "byte_order=\"LittleEndian\">\n  <Collection>\n";
