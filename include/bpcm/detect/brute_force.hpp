@@ -39,8 +39,9 @@ struct brute_force {
     std::vector<aabb<D>> boxes(centres.size());
     for (index i = 0; i < n; ++i) boxes[i] = particle_box<D>(centres[i], radii[i], margin);
     for (index i = 0; i < n; ++i) {
-      for (index j = i + 1; j < n; ++j)
-        if (boxes[i].overlaps(boxes[j])) out.particle_particle.emplace_back(i, j);
+      for (auto it = boxes.begin() + i + 1; it != boxes.end(); ++it)
+        if (boxes[i].overlaps(*it))
+          out.particle_particle.emplace_back(i, static_cast<index>(it - boxes.begin()));
       for (index f = 0; f < m; ++f)
         if (boxes[i].overlaps(facet_boxes[f])) out.particle_facet.emplace_back(i, f);
     }

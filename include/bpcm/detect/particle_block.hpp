@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <array>
+#include <functional>
 #include <span>
 #include <utility>
 #include <vector>
@@ -73,6 +74,14 @@ bool key_less(const ranked_hit<D>& a, const ranked_hit<D>& b) {
   return (a.contact.facet) < (b.contact.facet);
 }
 
+/// Stable insertion sort: a particle sees a handful of facets, and std::sort's heap fallback
+/// trips GCC 12's -Warray-bounds when the length is known to be tiny.
+template <class It, class Less>
+void small_sort(It first, It last, Less less) {
+  for (It i = first; i != last; ++i)
+    for (It j = i; j != first && less(*j, *(j - 1)); --j) std::iter_swap(j, j - 1);
+}
+
 /// True when every node of the feature `key` (node_count of them) is a node of facet `f`.
 template <int D>
 bool feature_in_facet(const std::array<index, 3>& key, int node_count, const facet<D>& f) {
@@ -119,10 +128,10 @@ void particle_block_contacts(span_of<vec<D>> centres, span_of<double> radii, spa
                               {no_index, no_index, no_index}};
       for (int k = 0; k < hit->node_count; ++k) r.contact.nodes[k] = f.nodes[hit->local[k]];
       r.key = r.contact.nodes;
-      std::sort(r.key.begin(), r.key.begin() + hit->node_count);
+      detail::small_sort(r.key.begin(), r.key.begin() + hit->node_count, std::less<>{});
       hits.push_back(r);
     }
-    std::sort(hits.begin(), hits.end(), detail::key_less<D>);
+    detail::small_sort(hits.begin(), hits.end(), detail::key_less<D>);
     accepted.clear();
     for (std::size_t h = 0; h < hits.size(); ++h) {
       const auto& cand = hits[h];
@@ -140,7 +149,7 @@ void particle_block_contacts(span_of<vec<D>> centres, span_of<double> radii, spa
       }
       if (keep) accepted.push_back(h);
     }
-    std::sort(accepted.begin(), accepted.end(), [&hits](std::size_t a, std::size_t b) {
+    detail::small_sort(accepted.begin(), accepted.end(), [&hits](std::size_t a, std::size_t b) {
       return (hits[a].contact.facet) < (hits[b].contact.facet);
     });
     for (std::size_t a : accepted) out.push_back(hits[a].contact);
