@@ -1,0 +1,214 @@
+// Uniaxial compression of a rock sample between rigid frictionless platens (seed paper Fig. 8).
+// See docs/examples/uniaxial_compression.md for the set-up, the results and how to read them.
+//
+//   uniaxial_compression [--dim 2|3] [--cohesion 3e6] [--tension 1e6] [--friction-deg 45]
+//                        [--dilation-deg 10] [--youngs 30e9] [--poisson 0.25]
+//                        [--elements 7580] [--csv FILE] [--vtk DIR] [--plot FILE.png] [--out DIR]
+//
+// Prints progress, writes the CSV `axial_strain,axial_stress` (compression positive) and ends
+// with the line `peak_stress=<Pa>`.
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bpcm/io/csv.hpp"
+#include "bpcm/io/vtk.hpp"
+#include "uniaxial_compression.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct command_line {
+  uniaxial::options run;
+  bool elements_given = false;
+  std::optional<fs::path> csv, vtk, plot, out;
+};
+
+double number(const std::string& option, const std::string& text) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  bpcm::require(used == text.size() && used > 0, "uniaxial_compression: option ", option,
+                " needs a number, got '", text, "'");
+  return v;
+}
+
+command_line parse(int argc, char** argv) {
+  command_line c;
+  const std::map<std::string, double*> numbers{{"--cohesion", &c.run.cohesion},
+                                               {"--tension", &c.run.tension},
+                                               {"--friction-deg", &c.run.friction_deg},
+                                               {"--dilation-deg", &c.run.dilation_deg},
+                                               {"--youngs", &c.run.youngs},
+                                               {"--poisson", &c.run.poisson}};
+  const std::map<std::string, std::optional<fs::path>*> paths{
+      {"--csv", &c.csv}, {"--vtk", &c.vtk}, {"--plot", &c.plot}, {"--out", &c.out}};
+  for (int i = 1; i < argc; ++i) {
+    const std::string option = argv[i];
+    if (option == "--help" || option == "-h") {
+      std::cout << "usage: uniaxial_compression [--dim 2|3] [--cohesion 3e6] [--tension 1e6]\n"
+                   "         [--friction-deg 45] [--dilation-deg 10] [--youngs 30e9]\n"
+                   "         [--poisson 0.25] [--elements 7580] [--csv FILE] [--vtk DIR]\n"
+                   "         [--plot FILE.png] [--out DIR]\n";
+      std::exit(0);
+    }
+    bpcm::require(i + 1 < argc, "uniaxial_compression: option ", option, " needs a value");
+    const std::string value = argv[++i];
+    if (auto n = numbers.find(option); n != numbers.end()) {
+      *n->second = number(option, value);
+    } else if (auto p = paths.find(option); p != paths.end()) {
+      *p->second = fs::path(value);
+    } else if (option == "--dim") {
+      const double d = number(option, value);
+      bpcm::require(d == 2 || d == 3, "uniaxial_compression: --dim must be 2 or 3, got ", value);
+      c.run.dim = static_cast<int>(d);
+    } else if (option == "--elements") {
+      const double n = number(option, value);
+      bpcm::require(n >= 1 && n == static_cast<int>(n),
+                    "uniaxial_compression: --elements must be a positive integer, got ", value);
+      c.run.elements = static_cast<int>(n);
+      c.elements_given = true;
+    } else {
+      bpcm::fail("uniaxial_compression: unknown option '", option, "' (see --help)");
+    }
+  }
+  // 3D is coarser by default: 6 × 6 × 12 hexahedra of 6 tetrahedra = 2592 tet4.
+  if (c.run.dim == 3 && !c.elements_given) c.run.elements = 2592;
+  if (c.out) {
+    if (!c.csv) c.csv = *c.out / "stress_strain.csv";
+    if (!c.vtk) c.vtk = *c.out / "vtk";
+  }
+  if (!c.csv) c.csv = fs::path("uniaxial_compression.csv");
+  return c;
+}
+
+/// One VTK frame of the elements with their plastic state, and the nodal displacement.
+template <class System>
+void write_frame(const System& sys, const fs::path& file) {
+  bpcm::vtk::unstructured_grid g;
+  for (const auto& x : sys.nodes.x) g.add_point(x);
+  using E = typename System::element_type;
+  const auto type = E::dim == 2 ? bpcm::vtk::cell_type::triangle : bpcm::vtk::cell_type::tetra;
+  std::vector<double> ks, kt, c, t, failed, alive;
+  std::vector<Eigen::Matrix<double, 6, 1>> stress;
+  for (bpcm::index e = 0; e < sys.elements.size(); ++e) {
+    g.add_cell(type, sys.elements.nodes[e]);
+    const auto& s = sys.elements.state[e];
+    ks.push_back(s.kappa_s);
+    kt.push_back(s.kappa_t);
+    c.push_back(sys.cohesion(e));
+    t.push_back(sys.tensile_strength(e));
+    failed.push_back(s.flags);
+    stress.push_back(sys.elements.stress[e]);
+  }
+  std::vector<Eigen::Matrix<double, System::dim, 1>> u;
+  for (bpcm::index i = 0; i < sys.nodes.size(); ++i) u.push_back(sys.nodes.x[i] - sys.nodes.x0[i]);
+  using grid = bpcm::vtk::unstructured_grid;
+  g.add_point_field(grid::make_field("displacement", u));
+  g.add_cell_field(grid::make_field("shear_plastic_strain", ks));
+  g.add_cell_field(grid::make_field("tensile_plastic_strain", kt));
+  g.add_cell_field(grid::make_field("cohesion", c));
+  g.add_cell_field(grid::make_field("tensile_strength", t));
+  g.add_cell_field(grid::make_field("failure_flags", failed));
+  g.add_cell_field(grid::make_field("stress", stress));
+  g.write(file);
+}
+
+/// The first interpreter that can import matplotlib, or empty.
+std::string python_with_matplotlib() {
+  std::vector<std::string> candidates;
+  if (const char* env = std::getenv("BPCM_PYTHON")) candidates.emplace_back(env);
+  candidates.emplace_back("/usr/bin/python3");
+  candidates.emplace_back("python3");
+  for (const auto& p : candidates) {
+    const std::string probe = "\"" + p + "\" -c \"import matplotlib\" >/dev/null 2>&1";
+    if (std::system(probe.c_str()) == 0) return p;
+  }
+  return {};
+}
+
+template <int D>
+int run(const command_line& c) {
+  const uniaxial::options& o = c.run;
+  std::printf(
+      "uniaxial_compression: %dD, E = %g Pa, nu = %g, c = %g Pa, sigma_t = %g Pa, "
+      "phi = %g deg, psi = %g deg\n",
+      D, o.youngs, o.poisson, o.cohesion, o.tension, o.friction_deg, o.dilation_deg);
+  bpcm::csv_writer csv(*c.csv, {"axial_strain", "axial_stress"});
+  std::optional<bpcm::vtk::pvd_series> series;
+  if (c.vtk) series.emplace(*c.vtk / "uniaxial_compression.pvd");
+  const int frame_every = 20;  // samples between VTK frames
+  int sample = 0, frame = 0;
+  double peak_so_far = 0.0;
+  const double analytic = uniaxial::analytical_ucs(o);
+  auto observe = [&](const auto& sys, double strain, double stress, bool last) {
+    csv.row({strain, stress});
+    peak_so_far = std::max(peak_so_far, stress);
+    if (sample % 40 == 0 || last) {
+      int failed = 0;
+      for (const auto& s : sys.elements.state)
+        failed += (s.flags & uniaxial::law::shear_past) ? 1 : 0;
+      std::printf(
+          "  strain %.4e  stress %.4e Pa  (peak so far %.4e, analytic %.4e)  "
+          "%d elements yielded in shear\n",
+          strain, stress, peak_so_far, analytic, failed);
+      std::fflush(stdout);
+    }
+    if (series && (sample % frame_every == 0 || last)) {
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%04d.vtu", frame++);
+      write_frame(sys, *c.vtk / name);
+      series->add(sys.time, *c.vtk / name);
+    }
+    ++sample;
+  };
+  const uniaxial::result r = uniaxial::run<D>(o, observe);
+  std::printf("elements: %d %s, steps: %ld, dt = %.4g s\n", r.elements, D == 2 ? "tri3" : "tet4",
+              r.steps, r.dt);
+  std::printf(
+      "peak %.6g Pa at axial strain %.4g; analytical 2c tan(45 + phi/2) = %.6g Pa "
+      "(difference %+.2f %%)\n",
+      r.peak_stress, r.peak_strain, r.analytical_peak,
+      100.0 * (r.peak_stress / r.analytical_peak - 1.0));
+  std::printf("curve written to %s\n", c.csv->string().c_str());
+  if (c.plot) {
+    const std::string python = python_with_matplotlib();
+    if (python.empty()) {
+      std::fprintf(stderr, "uniaxial_compression: --plot skipped, no python3 with matplotlib\n");
+    } else {
+      const std::string cmd = "\"" + python +
+                              "\" \"" BPCM_SCRIPTS_DIR "/plot_uniaxial.py\" curve \"" +
+                              c.csv->string() + "\" \"" + c.plot->string() + "\" --ucs " +
+                              std::to_string(r.analytical_peak) + " 1>&2";
+      if (std::system(cmd.c_str()) != 0)
+        std::fprintf(stderr, "uniaxial_compression: the plot script failed\n");
+      else
+        std::printf("plot written to %s\n", c.plot->string().c_str());
+    }
+  }
+  std::printf("peak_stress=%.9g\n", r.peak_stress);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const command_line c = parse(argc, argv);
+    return c.run.dim == 2 ? run<2>(c) : run<3>(c);
+  } catch (const bpcm::error& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+}
