@@ -4,23 +4,32 @@
 /// particles and block facets are mapped to the cells of a uniform background grid; each particle
 /// is a master that checks the objects in the cells its own box covers.
 ///
-/// Layout: one pass computes the boxes and the grid; a counting sort over cell buckets gives two
-/// compressed (CSR) lists, particles per bucket and facets per bucket, so there is no per-cell
-/// allocation and no map. When the grid of the particle region has at most a few cells per box
-/// entry it is stored densely (bucket = linear cell number); otherwise cells are hashed into a
-/// table of about twice the number of entries, so that empty cells cost nothing however far apart
-/// the particles are. Facet boxes are clipped to the particle region first: a cell no particle
-/// covers is never queried.
+/// Layout: a counting sort over cell buckets gives compressed (CSR) lists, particles per bucket
+/// and facets per bucket, so there is no per-cell allocation and no map. When the grid of the
+/// particle region has at most a few cells per box entry it is stored densely (bucket = linear
+/// cell number); otherwise cells are hashed into a table of about twice the number of entries,
+/// so that empty cells cost nothing however far apart the particles are. Facet boxes are
+/// clipped to the particle region first: a cell no particle covers is never queried.
+///
+/// Locality: the particles are first ordered by the cell of their box's lower corner (one more
+/// counting sort), and the grid and the masters work on that order, so that a master's
+/// neighbours are near it in memory whatever the order of the caller's store. The candidates
+/// are mapped back to the caller's indices and put in the contract's sorted order by a counting
+/// sort on the first index. Every pass is linear in the number of objects and pairs.
 ///
 /// Each pair is reported once: only from the cell that holds the lower corner of the two boxes'
-/// intersection (a cell both boxes cover). Together with i < j this needs no duplicate removal,
-/// and hashing collisions only add box tests, never pairs. The work is linear in the number of
-/// objects for a bounded radius ratio.
+/// intersection (a cell both boxes cover), and for particle pairs only by the master that comes
+/// first in the sorted order. So no duplicate removal is needed, and hashing collisions only add
+/// box tests, never pairs. That cell is found without arithmetic: each entry carries D bits
+/// saying along which axes its box starts in that cell, and the intersection starts in the cell
+/// exactly when, along every axis, the master or the other box does; entries that cannot pass
+/// are skipped before their box is loaded.
 ///
-/// Cell size: by default the mean particle box width 2 (r̄ + margin), but at least an eighth of
-/// the widest box, so that the largest particle covers at most 9^D cells. Cost per particle is
-/// (cells it covers) × (entries per cell); with widths spread 1:10 a cell sized from the largest
-/// particle would hold hundreds of small ones in 3D (docs/performance.md measures both choices).
+/// Cell size: by default the widest particle box 2 (R_max + margin). A master then covers at most
+/// 2^D cells; the number of entries visited per master, (1 + w/h)^D cells × ρ h^D (1 + w/h)^D
+/// entries for box width w, is smallest at h = w. With radii spread 1:10 a smaller cell (the
+/// mean width) was measured slower (docs/performance.md): the few large particles then cover
+/// many cells each.
 
 #include <algorithm>
 #include <array>
@@ -29,6 +38,7 @@
 #include <cstdint>
 #include <limits>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "bpcm/core/concepts.hpp"
@@ -60,33 +70,29 @@ class pocm {
   void find(span_of<vec<D>> centres, span_of<double> radii, span_of<aabb<D>> facet_boxes,
             double margin, candidate_pairs<D>& out) {
     detail::check_broad_phase_input<D>(centres, radii, margin);
-    out.clear();
     const std::size_t n = centres.size();
     stats_ = {};
-    if (n == 0) return;
+    if (n == 0) {
+      out.clear();
+      return;
+    }
+    require(n < (std::size_t{1} << (30 - D)) && facet_boxes.size() < (std::size_t{1} << (30 - D)),
+            "pocm: too many objects (", n, " particles, ", facet_boxes.size(), " facets)");
 
-    // Particle boxes as lo/hi rows, and the particle region.
-    pbox_.resize(2 * D * n);
+    // The particle region and the cell size.
     std::array<double, D> region_lo, region_hi;
     region_lo.fill(std::numeric_limits<double>::infinity());
     region_hi.fill(-std::numeric_limits<double>::infinity());
-    double sum_width = 0.0, max_width = 0.0;
+    double max_width = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const aabb<D> b = particle_box<D>(centres[i], radii[i], margin);
-      double* row = &pbox_[2 * D * i];
       for (int k = 0; k < D; ++k) {
-        row[k] = b.lo[k];
-        row[D + k] = b.hi[k];
         region_lo[k] = std::min(region_lo[k], b.lo[k]);
         region_hi[k] = std::max(region_hi[k], b.hi[k]);
       }
-      const double w = 2.0 * (radii[i] + margin);
-      sum_width += w;
-      max_width = std::max(max_width, w);
+      max_width = std::max(max_width, 2.0 * (radii[i] + margin));
     }
-    const double h = fixed_cell_ > 0.0
-                         ? fixed_cell_
-                         : std::max(sum_width / static_cast<double>(n), max_width / 8.0);
+    const double h = fixed_cell_ > 0.0 ? fixed_cell_ : max_width;
     inv_h_ = 1.0 / h;
     for (int k = 0; k < D; ++k) origin_[k] = region_lo[k];
 
@@ -107,9 +113,22 @@ class pocm {
       fkeep_[f] = inside;
     }
 
-    // Grid extent in cells, entry counts, and the bucket layout (dense or hashed).
-    std::array<std::int64_t, D> cells_per_axis;
+    // Particle boxes (caller's order for now), entry counts, and the bucket layout.
+    pbox_.resize(2 * D * n);
+    std::size_t entries = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const aabb<D> b = particle_box<D>(centres[i], radii[i], margin);
+      double* row = &pbox_[2 * D * i];
+      for (int k = 0; k < D; ++k) row[k] = b.lo[k], row[D + k] = b.hi[k];
+      entries += cell_count<D>(row);
+    }
+    std::size_t fentries = 0;
+    for (std::size_t f = 0; f < m; ++f)
+      if (fkeep_[f]) fentries += cell_count<D>(&fbox_[2 * D * f]);
+    require(entries + fentries < static_cast<std::size_t>(std::numeric_limits<index>::max()),
+            "pocm: too many cell entries (", entries + fentries, ") for cell size ", h);
     double dense_cells = 1.0;
+    std::array<std::int64_t, D> cells_per_axis;
     for (int k = 0; k < D; ++k) {
       const double c = std::floor((region_hi[k] - region_lo[k]) * inv_h_) + 1.0;
       require(c < 4.0e18, "pocm: the particle region spans too many cells (", c, ") along axis ", k,
@@ -117,12 +136,7 @@ class pocm {
       cells_per_axis[k] = static_cast<std::int64_t>(c);
       dense_cells *= c;
     }
-    std::size_t entries = 0;
-    for (std::size_t i = 0; i < n; ++i) entries += cell_count<D>(&pbox_[2 * D * i]);
-    std::size_t fentries = 0;
-    for (std::size_t f = 0; f < m; ++f)
-      if (fkeep_[f]) fentries += cell_count<D>(&fbox_[2 * D * f]);
-    const double total = static_cast<double>(entries + fentries);
+    const double total = static_cast<double>(entries + fentries + n);
     hashed_ = dense_cells > 4.0 * total + 1024.0;
     std::size_t buckets;
     if (hashed_) {
@@ -135,36 +149,71 @@ class pocm {
     }
     stats_ = {h, hashed_, buckets, entries, fentries};
 
-    build<D>(pbox_, n, nullptr, buckets, entries, poffset_, pentry_);
+    // Spatial order: particles sorted by the bucket of their lower corner (counting sort).
+    offset_.assign(buckets + 1, 0);
+    corner_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::array<std::int64_t, D> c;
+      for (int k = 0; k < D; ++k) c[k] = cell_of(pbox_[2 * D * i + k], k);
+      corner_[i] = static_cast<index>(bucket_of<D>(c));
+      ++offset_[static_cast<std::size_t>(corner_[i]) + 1];
+    }
+    for (std::size_t b = 1; b <= buckets; ++b) offset_[b] += offset_[b - 1];
+    order_.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      order_[static_cast<std::size_t>(offset_[static_cast<std::size_t>(corner_[i])]++)] =
+          static_cast<index>(i);
+    sbox_.resize(2 * D * n);
+    for (std::size_t r = 0; r < n; ++r)
+      std::copy_n(&pbox_[2 * D * static_cast<std::size_t>(order_[r])], 2 * D, &sbox_[2 * D * r]);
+
+    build<D>(sbox_, n, nullptr, buckets, entries, poffset_, pentry_);
     build<D>(fbox_, m, &fkeep_, buckets, fentries, foffset_, fentry_);
 
-    // Each particle as master: the cells its box covers, the objects mapped to them.
-    for (std::size_t ii = 0; ii < n; ++ii) {
-      const index i = static_cast<index>(ii);
-      const double* bi = &pbox_[2 * D * ii];
-      const std::size_t pp_begin = out.particle_particle.size();
-      const std::size_t pf_begin = out.particle_facet.size();
-      for_each_cell<D>(bi, [&](const std::array<std::int64_t, D>& c, std::size_t bucket) {
-        for (index e = poffset_[bucket]; e < poffset_[bucket + 1]; ++e) {
-          const index j = pentry_[e];
-          if (j <= i) continue;
-          const double* bj = &pbox_[2 * D * static_cast<std::size_t>(j)];
-          if (overlap<D>(bi, bj) && owns<D>(c, bi, bj)) out.particle_particle.emplace_back(i, j);
+    // Both lists of a bucket in one record: one memory access per cell visited.
+    bucket_span_.resize(buckets);
+    for (std::size_t b = 0; b < buckets; ++b)
+      bucket_span_[b] = {poffset_[b], poffset_[b + 1], foffset_[b], foffset_[b + 1]};
+
+    // Each particle as master, in spatial order: the cells its box covers, the objects there.
+    constexpr unsigned full_mask = (1u << D) - 1;
+    pp_.clear();
+    pf_.clear();
+    for (std::size_t rr = 0; rr < n; ++rr) {
+      const index r = static_cast<index>(rr);
+      const index me = order_[rr];
+      const double* bi = &sbox_[2 * D * rr];
+      for_each_cell<D>(bi, [&](unsigned corner, std::size_t bucket) {
+        // The pair belongs to this cell when it holds the lower corner of the two boxes'
+        // intersection: along each axis one of the two boxes must start in this cell. The
+        // other object must supply the axes the master does not.
+        const index need = static_cast<index>(full_mask ^ corner);
+        const std::array<index, 4>& span = bucket_span_[bucket];
+        // Entries are ascending: walk down and stop at the master (pairs with s > r only).
+        for (index e = span[1] - 1; e >= span[0]; --e) {
+          const index packed = pentry_[static_cast<std::size_t>(e)];
+          const index s = packed >> D;
+          if (s <= r) break;
+          if ((packed & need) != need) continue;
+          const double* bj = &sbox_[2 * D * static_cast<std::size_t>(s)];
+          if (overlap<D>(bi, bj)) {
+            const index other = order_[static_cast<std::size_t>(s)];
+            pp_.emplace_back(std::min(me, other), std::max(me, other));
+          }
         }
-        for (index e = foffset_[bucket]; e < foffset_[bucket + 1]; ++e) {
-          const index f = fentry_[e];
-          const aabb<D>& bf = facet_boxes[static_cast<std::size_t>(f)];
-          // The exact test uses the unclipped facet box (same predicate as brute_force); the
-          // owning cell lies in the particle box, hence in the clipped facet box as well.
-          if (overlap_box<D>(bi, bf) && owns_box<D>(c, bi, bf))
-            out.particle_facet.emplace_back(i, f);
+        for (index e = span[2]; e < span[3]; ++e) {
+          const index packed = fentry_[static_cast<std::size_t>(e)];
+          if ((packed & need) != need) continue;
+          const index f = packed >> D;
+          // The exact test uses the unclipped facet box (the predicate of brute_force). Its
+          // lower corner is clipped to the particle region, which holds every master box, so
+          // the corner mask of the clipped box decides ownership as the unclipped one would.
+          if (overlap_box<D>(bi, facet_boxes[static_cast<std::size_t>(f)])) pf_.emplace_back(me, f);
         }
       });
-      std::sort(out.particle_particle.begin() + static_cast<std::ptrdiff_t>(pp_begin),
-                out.particle_particle.end());
-      std::sort(out.particle_facet.begin() + static_cast<std::ptrdiff_t>(pf_begin),
-                out.particle_facet.end());
     }
+    sort_by_first(pp_, n, out.particle_particle);
+    sort_by_first(pf_, n, out.particle_facet);
   }
 
  private:
@@ -185,9 +234,9 @@ class pocm {
     if (hashed_) {
       // Multiplicative hashing of the cell coordinates (odd 64-bit constants), high bits mixed
       // down; only the spread matters, collisions are filtered by the exact tests.
-      std::uint64_t x = 0;
       static constexpr std::uint64_t mult[3] = {0x9E3779B97F4A7C15ull, 0xC2B2AE3D27D4EB4Full,
                                                 0x165667B19E3779F9ull};
+      std::uint64_t x = 0;
       for (int k = 0; k < D; ++k) x ^= static_cast<std::uint64_t>(c[k]) * mult[k];
       x ^= x >> 29;
       return static_cast<std::size_t>(x & mask_);
@@ -197,7 +246,7 @@ class pocm {
     return static_cast<std::size_t>(b);
   }
 
-  /// Calls f(cell, bucket) for every cell the box row covers (odometer over D axes).
+  /// Calls f(corner mask, bucket) for every cell the box row covers (odometer over D axes).
   template <int D, class F>
   void for_each_cell(const double* row, F&& f) const {
     std::array<std::int64_t, D> lo, hi, c;
@@ -207,7 +256,9 @@ class pocm {
     }
     c = lo;
     while (true) {
-      f(c, bucket_of<D>(c));
+      unsigned corner = 0;  // bit k: this cell holds the box's lower corner along axis k
+      for (int k = 0; k < D; ++k) corner |= static_cast<unsigned>(c[k] == lo[k]) << k;
+      f(corner, bucket_of<D>(c));
       int k = 0;
       while (k < D && ++c[k] > hi[k]) c[k] = lo[k], ++k;
       if (k == D) break;
@@ -216,53 +267,60 @@ class pocm {
 
   /// Counting sort of the objects' cell entries into buckets (CSR: offset, entry). Objects are
   /// visited backwards and placed at decreasing positions, so each bucket lists them ascending.
+  /// An entry packs the object and its corner mask: (object << D) | mask.
   template <int D>
   void build(const std::vector<double>& boxes, std::size_t count, const std::vector<char>* keep,
              std::size_t buckets, std::size_t entries, std::vector<index>& offset,
              std::vector<index>& entry) const {
-    require(entries < static_cast<std::size_t>(std::numeric_limits<index>::max()),
-            "pocm: too many cell entries (", entries, ")");
     offset.assign(buckets + 1, 0);
     entry.resize(entries);
     for (std::size_t o = 0; o < count; ++o)
       if (!keep || (*keep)[o])
-        for_each_cell<D>(&boxes[2 * D * o],
-                         [&](const std::array<std::int64_t, D>&, std::size_t b) { ++offset[b]; });
+        for_each_cell<D>(&boxes[2 * D * o], [&](unsigned, std::size_t b) { ++offset[b]; });
     for (std::size_t b = 1; b <= buckets; ++b) offset[b] += offset[b - 1];  // inclusive ends
     offset[buckets] = static_cast<index>(entries);
     for (std::size_t o = count; o-- > 0;)
       if (!keep || (*keep)[o])
-        for_each_cell<D>(&boxes[2 * D * o], [&](const std::array<std::int64_t, D>&, std::size_t b) {
-          entry[--offset[b]] = static_cast<index>(o);
+        for_each_cell<D>(&boxes[2 * D * o], [&](unsigned corner, std::size_t b) {
+          entry[static_cast<std::size_t>(--offset[b])] =
+              static_cast<index>((o << D) | static_cast<std::size_t>(corner));
         });
   }
 
+  /// Counting sort of pairs by their first index, then each run sorted by the second (runs are a
+  /// few pairs long): the contract's lexicographic order in linear time.
+  void sort_by_first(const std::vector<std::pair<index, index>>& in, std::size_t n,
+                     std::vector<std::pair<index, index>>& out) {
+    run_.assign(n + 1, 0);
+    for (const auto& p : in) ++run_[static_cast<std::size_t>(p.first) + 1];
+    for (std::size_t i = 1; i <= n; ++i) run_[i] += run_[i - 1];
+    out.resize(in.size());  // keeps the caller's capacity and contents: no zero fill per call
+    for (const auto& p : in)
+      out[static_cast<std::size_t>(run_[static_cast<std::size_t>(p.first)]++)] = p;
+    // run_[i] is now the end of run i (= start of run i + 1).
+    std::size_t begin = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto end = static_cast<std::size_t>(run_[i]);
+      for (std::size_t a = begin + 1; a < end; ++a)
+        for (std::size_t b = a; b > begin && out[b].second < out[b - 1].second; --b)
+          std::swap(out[b], out[b - 1]);
+      begin = end;
+    }
+  }
+
+  // Closed-interval overlap, evaluated without early exits (fewer mispredicted branches).
   template <int D>
   static bool overlap(const double* a, const double* b) {
-    for (int k = 0; k < D; ++k)
-      if (!(a[k] <= b[D + k] && b[k] <= a[D + k])) return false;
-    return true;
+    bool ok = true;
+    for (int k = 0; k < D; ++k) ok &= (a[k] <= b[D + k]) & (b[k] <= a[D + k]);
+    return ok;
   }
   template <int D>
   static bool overlap_box(const double* a, const aabb<D>& b) {
-    for (int k = 0; k < D; ++k)
-      if (!(a[k] <= b.hi[k] && b.lo[k] <= a[D + k])) return false;
-    return true;
+    bool ok = true;
+    for (int k = 0; k < D; ++k) ok &= (a[k] <= b.hi[k]) & (b.lo[k] <= a[D + k]);
+    return ok;
   }
-  /// The pair belongs to cell c when c holds the lower corner of the boxes' intersection.
-  template <int D>
-  bool owns(const std::array<std::int64_t, D>& c, const double* a, const double* b) const {
-    for (int k = 0; k < D; ++k)
-      if (cell_of(std::max(a[k], b[k]), k) != c[k]) return false;
-    return true;
-  }
-  template <int D>
-  bool owns_box(const std::array<std::int64_t, D>& c, const double* a, const aabb<D>& b) const {
-    for (int k = 0; k < D; ++k)
-      if (cell_of(std::max(a[k], b.lo[k]), k) != c[k]) return false;
-    return true;
-  }
-
   double fixed_cell_;
   statistics stats_;
   double inv_h_ = 1.0;
@@ -270,9 +328,12 @@ class pocm {
   std::size_t mask_ = 0;
   std::array<std::int64_t, 3> stride_{1, 1, 1};
   std::array<double, 3> origin_{0.0, 0.0, 0.0};
-  std::vector<double> pbox_, fbox_;
+  std::vector<double> pbox_, sbox_, fbox_;
   std::vector<char> fkeep_;
+  std::vector<index> corner_, order_, offset_, run_;
   std::vector<index> poffset_, pentry_, foffset_, fentry_;
+  std::vector<std::pair<index, index>> pp_, pf_;
+  std::vector<std::array<index, 4>> bucket_span_;
 };
 
 static_assert(broad_phase<pocm, 2> && broad_phase<pocm, 3>);
