@@ -305,8 +305,27 @@ TEST_CASE("mesh_convex_polyhedron: a box and an octahedron") {
   CHECK(so.area == doctest::Approx(4.0 * std::sqrt(3.0)).epsilon(1e-12));
   for (const auto& f : bpcm::free_facets<3>(o.nodes, o.cells))
     for (idx n : f.nodes) CHECK(o.nodes[n].lpNorm<1>() == doctest::Approx(1.0).epsilon(1e-12));
-  MESSAGE("octahedron: " << o.cells.size() << " tets, min volume " << so.smallest);
+  CHECK(so.max_edge <= 2.0 * 0.2);
+  MESSAGE("octahedron: " << o.cells.size() << " tets, min volume " << so.smallest << ", max edge "
+                         << so.max_edge);
 
   CHECK_THROWS_WITH(bpcm::cgal::mesh_convex_polyhedron(box, 0.0),
                     doctest::Contains("spacing must be > 0, got 0"));
+}
+
+TEST_CASE("mesh_polygon: the slope of docs/meshing.md") {
+  bpcm::cgal::polygon_domain slope;
+  slope.outer = {{0, 0}, {100, 0}, {100, 40}, {60, 40}, {20, 10}, {0, 10}};
+  slope.holes = {{{70, 20}, {75, 20}, {75, 24}, {70, 24}}};
+  slope.regions = {{{{0, 0}, {100, 0}, {100, 5}, {0, 5}}, 2}};
+  slope.default_region = 1;
+  const auto m = bpcm::cgal::mesh_polygon(slope, {.max_edge = 2.0, .min_angle_deg = 25.0});
+  std::map<int, double> area;
+  for (idx c = 0; c < static_cast<idx>(m.cells.size()); ++c)
+    area[m.region(c)] += triangle_area(m, c);
+  CHECK(area[2] == doctest::Approx(500.0).epsilon(1e-12));
+  CHECK(area[1] == doctest::Approx(polygon_area(slope.outer) - 500.0 - 20.0).epsilon(1e-12));
+  CHECK(measure_quality(m).max_edge <= 2.0 * (1 + 1e-12));
+  check_boundary(m, {slope.outer, slope.holes[0]});
+  MESSAGE("slope: " << m.cells.size() << " triangles");
 }
