@@ -1,8 +1,13 @@
 #pragma once
 /// \file
-/// Module header: constitutive laws. Block laws model `bpcm::block_law`.
+/// Module header: constitutive laws. Block laws model `bpcm::block_law`; contact laws model
+/// `bpcm::contact_law`.
 
+#include "bpcm/law/brittle_mohr_coulomb.hpp"
+#include "bpcm/law/contact_kinematics.hpp"
+#include "bpcm/law/contact_stiffness.hpp"
 #include "bpcm/law/elastic_moduli.hpp"
 #include "bpcm/law/linear_elastic.hpp"
+#include "bpcm/law/linear_spring_dashpot.hpp"
 #include "bpcm/law/mohr_coulomb_softening.hpp"
 #include "bpcm/law/principal_stress.hpp"

@@ -80,4 +80,43 @@ concept damping_policy = requires(const P& p, double force, double velocity) {
   { p.damp(force, velocity) } -> std::convertible_to<double>;
 };
 
+/// A damping policy that also puts a viscous dashpot on every contact's normal direction:
+/// `p.normal_dashpot(kn, reduced_mass, dt)` is the dashpot coefficient c_n (N·s/m) for a
+/// contact of normal stiffness kn integrated with time step dt.
+template <class P>
+concept contact_damping_policy =
+    damping_policy<P> && requires(const P& p, double stiffness, double reduced_mass, double dt) {
+      { p.normal_dashpot(stiffness, reduced_mass, dt) } -> std::convertible_to<double>;
+    };
+
+/// Contact vocabulary (defined in law/contact_kinematics.hpp).
+template <int D>
+struct contact_kinematics;
+template <int D>
+struct contact_force;
+struct contact_stiffness;
+
+/// A contact law for dimension D as a stateless kernel: run-time `params` (one set per pair of
+/// materials), a per-contact `state<D>` kept in the contact history (value-initialised for a new
+/// contact), its stiffness for the time step and dashpots, and the force of one step, which
+/// updates the state (law/brittle_mohr_coulomb.hpp, law/linear_spring_dashpot.hpp).
+template <class L, int D>
+concept contact_law =
+    requires { typename L::params; typename L::template state<D>; } &&
+    requires(const typename L::params& p, typename L::template state<D>& s,
+             const contact_kinematics<D>& k) {
+      { L::template stiffness<D>(p, k) } -> std::same_as<contact_stiffness>;
+      { L::template force<D>(p, s, k) } -> std::same_as<contact_force<D>>;
+    };
+
+/// A contact law that can bond two particles: `bonded_state<D>(p)` is the state of a fresh bond
+/// (initial T, C from p) and `intact(s)` says whether it still holds.
+template <class L, int D>
+concept bonding_contact_law =
+    contact_law<L, D> && requires(const typename L::params& p,
+                                  const typename L::template state<D>& s) {
+      { L::template bonded_state<D>(p) } -> std::same_as<typename L::template state<D>>;
+      { L::template intact<D>(s) } -> std::convertible_to<bool>;
+    };
+
 }  // namespace bpcm

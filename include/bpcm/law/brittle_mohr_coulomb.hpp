@@ -1,0 +1,202 @@
+#pragma once
+/// \file
+/// The paper's contact law for particle–particle and particle–block contacts: linear springs
+/// with incremental forces (Eq. 17), a tensile cutoff (Eq. 19) and a Mohr–Coulomb shear limit
+/// τmax = F_n tanφ + C·A_eq (Eqs. 20–21), brittle: once either limit is reached the contact's
+/// tensile strength T and cohesion C drop to zero for good, and it is pure Coulomb friction
+/// without tension from then on.
+///
+/// Per step, with n the current normal (body 1 → body 2) and ΔdU the relative incremental
+/// displacement at the contact point (contact_kinematics::du):
+///  1. the shear force of the last step is rotated into the new contact plane (projected on it
+///     and rescaled to its old magnitude), so that a rolling or orbiting contact keeps its
+///     tangential load;
+///  2. ΔdU is split into the local frame: Δdu_3 = ΔdU·n and the tangential part (Eqs. 15–16);
+///  3. F_n ← F_n − K_n Δdu_3, F_s ← F_s − K_t Δdu_s (Eq. 17, F_n positive in compression);
+///  4. Eq. 19: if −F_n ≥ T A_eq then F_n = −T A_eq and T = C = 0;
+///  5. Eqs. 20–21: if |F_s| ≥ F_n tanφ + C A_eq then F_s is scaled back to that limit and
+///     T = C = 0 (the limit uses C of this step, as in Eq. 21).
+///
+/// First step of a contact. An unbonded contact forms by impact: its normal force is
+/// K_n × overlap from the first step it is detected (not 0), so the force does not depend on how
+/// deep the particle happened to be when detection first saw it, and F_s starts at 0. A bonded
+/// contact (made by bonded_state()) is stress-free in the configuration where it is first
+/// evaluated: F_n = F_s = 0 there, whatever the overlap or gap.
+///
+/// An optional viscous dashpot (contact_kinematics::normal_dashpot, from the damping policy)
+/// adds −c_n v_n to the normal force. It is not part of the elastic F_n that Eqs. 19–21 test, and
+/// it may pull at the end of an impact (the contact ends at zero overlap), which is what makes
+/// the restitution coefficient exact (THEORY.md §3.5). At the first and last step of an impact
+/// it is scaled by the time the bodies overlap around that step (see force()).
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "bpcm/core/error.hpp"
+#include "bpcm/law/contact_kinematics.hpp"
+#include "bpcm/law/contact_stiffness.hpp"
+
+namespace bpcm {
+
+/// The elastic and strength data of a material as contacts see it.
+struct contact_material {
+  double young = 0.0;         ///< E (Pa)
+  double poisson = 0.25;      ///< ν
+  double friction_deg = 0.0;  ///< φ of contacts (degrees)
+  double tensile = 0.0;       ///< T0 of bonds (Pa)
+  double cohesion = 0.0;      ///< C0 of bonds (Pa)
+
+  double shear_modulus() const { return young / (2.0 * (1.0 + poisson)); }
+  void validate(const char* what) const {
+    require(std::isfinite(young) && young > 0.0, what, ": Young's modulus must be positive, got ",
+            young);
+    require(poisson > -1.0 && poisson < 0.5, what, ": Poisson's ratio must be in (-1, 0.5), got ",
+            poisson);
+    require(friction_deg >= 0.0 && friction_deg < 90.0, what,
+            ": friction angle must be in [0, 90) degrees, got ", friction_deg);
+    require(tensile >= 0.0 && cohesion >= 0.0, what,
+            ": tensile strength and cohesion must be >= 0, got ", tensile, " and ", cohesion);
+  }
+};
+
+struct brittle_mohr_coulomb {
+  struct params {
+    double young = 0.0;     ///< E entering Eqs. 24/27
+    double shear = 0.0;     ///< G entering Eqs. 24/27
+    double tan_phi = 0.0;   ///< tan of the contact friction angle
+    double tensile = 0.0;   ///< T0 given to a bond (Pa)
+    double cohesion = 0.0;  ///< C0 given to a bond (Pa)
+  };
+
+  template <int D>
+  struct state {
+    double fn = 0.0;             ///< elastic normal force, positive in compression
+    vec<D> fs = vec<D>::Zero();  ///< shear force on body 2, in the contact plane
+    double tensile = 0.0;        ///< T(t) (Pa); 0 for an unbonded or broken contact
+    double cohesion = 0.0;       ///< C(t) (Pa)
+    bool started = false;        ///< false until the first evaluation
+  };
+
+  /// Parameters from one material (both bodies of the same material).
+  static params from(const contact_material& m) {
+    m.validate("contact material");
+    return {m.young, m.shear_modulus(), std::tan(m.friction_deg * std::numbers::pi / 180.0),
+            m.tensile, m.cohesion};
+  }
+
+  /// Particle–block contact between a particle of material `particle` and a block of material
+  /// `block`: the particle's moduli enter Eq. 27 (the spring spans the particle radius R; the
+  /// block's own compliance is in its finite elements), the weaker strengths apply.
+  static params particle_block(const contact_material& particle, const contact_material& block) {
+    particle.validate("particle material");
+    block.validate("block material");
+    params p = from(particle);
+    p.tan_phi =
+        std::tan(std::min(particle.friction_deg, block.friction_deg) * std::numbers::pi / 180.0);
+    p.tensile = std::min(particle.tensile, block.tensile);
+    p.cohesion = std::min(particle.cohesion, block.cohesion);
+    return p;
+  }
+
+  /// Particle–particle contact between materials `a` and `b`: the two halves in series
+  /// (series_modulus), the weaker strengths.
+  static params particle_particle(const contact_material& a, const contact_material& b) {
+    a.validate("particle material");
+    b.validate("particle material");
+    params p = from(a);
+    p.young = series_modulus(a.young, b.young);
+    p.shear = series_modulus(a.shear_modulus(), b.shear_modulus());
+    p.tan_phi = std::tan(std::min(a.friction_deg, b.friction_deg) * std::numbers::pi / 180.0);
+    p.tensile = std::min(a.tensile, b.tensile);
+    p.cohesion = std::min(a.cohesion, b.cohesion);
+    return p;
+  }
+
+  template <int D>
+  static contact_stiffness stiffness(const params& p, const contact_kinematics<D>& k) {
+    return k.kind == contact_kind::particle_block
+               ? particle_block_stiffness<D>(p.young, p.shear, k.radius_2)
+               : particle_particle_stiffness<D>(p.young, p.shear, k.radius_1, k.radius_2,
+                                                k.overlap);
+  }
+
+  /// A bond with the initial strengths T0, C0 of `p` (Eqs. 19–21 act on it until it breaks).
+  template <int D>
+  static state<D> bonded_state(const params& p) {
+    state<D> s;
+    s.tensile = p.tensile;
+    s.cohesion = p.cohesion;
+    return s;
+  }
+
+  /// True while the contact still has tensile strength or cohesion.
+  template <int D>
+  static bool intact(const state<D>& s) {
+    return s.tensile > 0.0 || s.cohesion > 0.0;
+  }
+
+  template <int D>
+  static contact_force<D> force(const params& p, state<D>& s, const contact_kinematics<D>& k) {
+    const contact_stiffness kk = stiffness<D>(p, k);
+    const vec<D>& n = k.normal;
+    const double area = equivalent_area<D>(k);
+    const double du_n = k.du.dot(n);
+    if (!s.started) {
+      s.started = true;
+      s.fn = intact(s) ? 0.0 : kk.normal * std::max(k.overlap, 0.0);
+      s.fs.setZero();
+    } else {
+      // 1. rotate the old shear force into the new contact plane, keeping its magnitude
+      const double old = s.fs.norm();
+      vec<D> fs = s.fs - s.fs.dot(n) * n;
+      const double projected = fs.norm();
+      if (projected > 0.0) fs *= old / projected;
+      // 2.–3. Eqs. 15–17
+      const vec<D> du_t = k.du - du_n * n;
+      s.fn -= kk.normal * du_n;
+      s.fs = fs - kk.tangential * du_t;
+    }
+    const double cohesion_now = s.cohesion;
+    // 4. Eq. 19: tensile cutoff (for T = 0 it keeps the normal force compressive)
+    if (-s.fn >= s.tensile * area) {
+      s.fn = -s.tensile * area;
+      s.tensile = 0.0;
+      s.cohesion = 0.0;
+    }
+    // 5. Eqs. 20–21: shear limit
+    const double tau_max = s.fn * p.tan_phi + cohesion_now * area;
+    const double fs_mag = s.fs.norm();
+    if (fs_mag >= tau_max) {
+      if (tau_max > 0.0 && fs_mag > 0.0) {
+        s.fs *= tau_max / fs_mag;
+      } else {
+        s.fs.setZero();
+      }
+      s.tensile = 0.0;
+      s.cohesion = 0.0;
+    }
+    double dashpot = 0.0;
+    if (k.normal_dashpot > 0.0 && k.dt > 0.0) {
+      const double vn = du_n / k.dt;
+      // The force of this step is the kick for [t − Δt/2, t + Δt/2]. When δ < |v_n|Δt this is
+      // the first or the last step of an impact (one step earlier or later the bodies are
+      // apart and no contact is detected), and the bodies overlap during Δt/2 + δ/|v_n| of the
+      // kicks around it: the dashpot is scaled by that fraction (½ to 3/2) so that the phase of
+      // the step grid against the impact does not bias the restitution to first order. The
+      // spring force k δ vanishes at δ = 0 and needs no such correction. A bond holds across a
+      // gap and is always damped in full.
+      double in_contact = 1.0;
+      const double travel = std::abs(vn) * k.dt;
+      if (!intact(s) && k.overlap < travel) in_contact = 0.5 + std::max(k.overlap, 0.0) / travel;
+      dashpot = -k.normal_dashpot * vn * in_contact;
+    }
+    contact_force<D> out;
+    out.normal = s.fn + dashpot;
+    out.force = out.normal * n + s.fs;
+    out.stiffness = kk;
+    return out;
+  }
+};
+
+}  // namespace bpcm

@@ -1,0 +1,48 @@
+#pragma once
+/// \file
+/// What a contact law sees of one contact, and what it returns. The driver (solve/dem_system.hpp)
+/// fills `contact_kinematics` from the narrow phase and the bodies' motion; the law is a
+/// stateless kernel over (kinematics, parameters, per-contact state), as in LAMMPS' granular
+/// kernels, so the same law serves particle–particle and particle–block contacts.
+
+#include <cstdint>
+
+#include "bpcm/core/dimension.hpp"
+
+namespace bpcm {
+
+enum class contact_kind : std::uint8_t { particle_particle = 0, particle_block = 1 };
+
+/// One contact between body 1 and body 2. For a particle–block contact body 1 is the block
+/// feature and body 2 the particle; for a particle pair (a, b), a < b, body 1 is a.
+template <int D>
+struct contact_kinematics {
+  contact_kind kind = contact_kind::particle_particle;
+  vec<D> normal = vec<D>::Zero();  ///< unit, from body 1 to body 2, at the current step
+  double overlap = 0.0;            ///< R1 + R2 − distance (particle–block: R − distance)
+  /// Relative incremental displacement of body 2 with respect to body 1 at the contact point
+  /// over the last step, rotational part included (ΔdU of Eq. 15, global frame).
+  vec<D> du = vec<D>::Zero();
+  double dt = 0.0;            ///< the step over which `du` accumulated
+  double radius_1 = 0.0;      ///< radius of particle 1; 0 for a block feature
+  double radius_2 = 0.0;      ///< radius of particle 2
+  double reduced_mass = 0.0;  ///< m1 m2/(m1 + m2); the particle mass against a prescribed block
+  /// Viscous normal dashpot coefficient c_n (N·s/m) from the damping policy; 0 without one.
+  double normal_dashpot = 0.0;
+};
+
+/// Normal and tangential contact stiffness (N/m; per metre of thickness in 2D).
+struct contact_stiffness {
+  double normal = 0.0;
+  double tangential = 0.0;
+};
+
+/// The force of one contact on body 2 (body 1 takes the opposite), acting at the contact point.
+template <int D>
+struct contact_force {
+  vec<D> force = vec<D>::Zero();
+  double normal = 0.0;  ///< normal component of `force`, positive in compression (Eq. 17)
+  contact_stiffness stiffness;
+};
+
+}  // namespace bpcm

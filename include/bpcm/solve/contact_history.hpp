@@ -1,0 +1,86 @@
+#pragma once
+/// \file
+/// The per-contact state (shear force, bond strengths, ...) carried from step to step, keyed by
+/// (a, b, kind): a particle pair (a < b) or a particle a and a block cell b. Keys are kept sorted;
+/// each detection hands the new sorted key list to merge(), which carries the state of every
+/// contact that persists and starts the others fresh in one linear pass. The result does not
+/// depend on hashing or on the order in which contacts were found.
+
+#include <algorithm>
+#include <compare>
+#include <span>
+#include <vector>
+
+#include "bpcm/core/error.hpp"
+#include "bpcm/core/types.hpp"
+#include "bpcm/law/contact_kinematics.hpp"
+
+namespace bpcm {
+
+struct contact_key {
+  index a = no_index;
+  index b = no_index;
+  contact_kind kind = contact_kind::particle_particle;
+  friend auto operator<=>(const contact_key&, const contact_key&) = default;
+};
+
+template <class State>
+class contact_history {
+ public:
+  index size() const { return static_cast<index>(keys_.size()); }
+  std::span<const contact_key> keys() const { return keys_; }
+  State& state(index i) { return states_[i]; }
+  const State& state(index i) const { return states_[i]; }
+
+  /// The state of `key`, or nullptr when there is no such contact.
+  const State* find(const contact_key& key) const {
+    auto it = std::lower_bound(keys_.begin(), keys_.end(), key);
+    if (it == keys_.end() || *it != key) return nullptr;
+    return &states_[static_cast<std::size_t>(it - keys_.begin())];
+  }
+
+  /// Adds or replaces the contact `key` with `s` (e.g. a new bond).
+  void insert(const contact_key& key, const State& s) {
+    auto it = std::lower_bound(keys_.begin(), keys_.end(), key);
+    const auto pos = it - keys_.begin();
+    if (it != keys_.end() && *it == key) {
+      states_[static_cast<std::size_t>(pos)] = s;
+      return;
+    }
+    keys_.insert(it, key);
+    states_.insert(states_.begin() + pos, s);
+  }
+
+  /// Makes `keys` (sorted, without duplicates) the contact set: persisting contacts keep their
+  /// state, new ones start from `fresh`, vanished ones are dropped.
+  void merge(std::span<const contact_key> keys, const State& fresh = State{}) {
+    for (std::size_t i = 1; i < keys.size(); ++i)
+      require(keys[i - 1] < keys[i], "contact_history: keys are not sorted and unique at ", i,
+              " (a ", keys[i].a, ", b ", keys[i].b, ")");
+    next_keys_.assign(keys.begin(), keys.end());
+    next_states_.clear();
+    next_states_.reserve(keys.size());
+    std::size_t old = 0;
+    for (const contact_key& k : keys) {
+      while (old < keys_.size() && keys_[old] < k) ++old;
+      if (old < keys_.size() && keys_[old] == k) {
+        next_states_.push_back(states_[old]);
+      } else {
+        next_states_.push_back(fresh);
+      }
+    }
+    keys_.swap(next_keys_);
+    states_.swap(next_states_);
+  }
+
+  void clear() {
+    keys_.clear();
+    states_.clear();
+  }
+
+ private:
+  std::vector<contact_key> keys_, next_keys_;
+  std::vector<State> states_, next_states_;
+};
+
+}  // namespace bpcm

@@ -1,0 +1,46 @@
+#pragma once
+/// \file
+/// Central-difference (leap-frog) update of particles, translation and rotation
+/// (THEORY.md §2.2):
+///
+///   v^{n+½} = v^{n−½} + Δt · damp(F^n, v^{n−½})/m,      x^{n+1} = x^n + Δt v^{n+½}
+///   ω^{n+½} = ω^{n−½} + Δt · damp(M^n, ω^{n−½})/I,      rotation state advanced by ω^{n+½}Δt
+///
+/// (angle in 2D, unit quaternion in 3D; a disc or a sphere has an isotropic inertia, so I ω̇ = M
+/// holds without a gyroscopic term). The damping policy acts per component. `kick` scales the
+/// velocity update: ½ on the first step from rest (v^{½} = v^0 + ½Δt a^0), 1 otherwise, so a
+/// particle released at rest follows s = ½at² exactly under a constant force.
+/// Fixed particles keep their prescribed velocities and are only moved. With `lock_rotation`
+/// the angular velocity stays zero (the paper's runs "without rotation").
+
+#include "bpcm/core/concepts.hpp"
+#include "bpcm/particle/particle_store.hpp"
+
+namespace bpcm {
+
+template <int D, damping_policy Damping>
+void leapfrog_particles(particle_store<D>& ps, double dt, const Damping& damping,
+                        bool lock_rotation, double kick = 1.0) {
+  const double h = kick * dt;
+  for (index i = 0; i < ps.size(); ++i) {
+    if (!ps.fixed[i]) {
+      const double inv_m = 1.0 / ps.m[i];
+      for (int k = 0; k < D; ++k) ps.v[i][k] += h * damping.damp(ps.f[i][k], ps.v[i][k]) * inv_m;
+      if (lock_rotation) {
+        ps.w[i] = dimension<D>::zero_angular();
+      } else {
+        const double inv_i = 1.0 / ps.inertia[i];
+        if constexpr (D == 2) {
+          ps.w[i] += h * damping.damp(ps.torque[i], ps.w[i]) * inv_i;
+        } else {
+          for (int k = 0; k < 3; ++k)
+            ps.w[i][k] += h * damping.damp(ps.torque[i][k], ps.w[i][k]) * inv_i;
+        }
+      }
+    }
+    ps.x[i] += dt * ps.v[i];
+    dimension<D>::rotate(ps.q[i], ps.w[i], dt);
+  }
+}
+
+}  // namespace bpcm

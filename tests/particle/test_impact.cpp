@@ -1,0 +1,192 @@
+// Normal impacts with linear springs (THEORY.md §3.5): contact duration, restitution with the
+// viscous normal damping policy, energy over many undamped impacts, momentum to round-off.
+#include <doctest/doctest.h>
+
+#include <bpcm/law.hpp>
+#include <bpcm/mesh/structured.hpp>
+#include <bpcm/solve.hpp>
+#include <cmath>
+#include <numbers>
+
+using namespace bpcm;
+
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+/// Density that gives a particle of radius r the mass m.
+template <int D>
+double density_for(double m, double r) {
+  return m / dimension<D>::ball_volume(r);
+}
+
+/// Two free particles of 1 kg approaching at v_rel = 2 m/s (the THEORY.md §3.5 example).
+template <int D, class Law, class Damping>
+void head_on(dem_system<D, Law, Damping>& sys, double r = 0.05) {
+  vec<D> xa = vec<D>::Zero(), xb = vec<D>::Zero();
+  xb[0] = 2.0 * r + 1e-4;
+  sys.particles.add(xa, r, density_for<D>(1.0, r));
+  sys.particles.add(xb, r, density_for<D>(1.0, r));
+  sys.particles.v[0][0] = 1.0;
+  sys.particles.v[1][0] = -1.0;
+}
+
+/// Runs until the particles have touched and separated again; returns the contact duration.
+template <class System>
+double collide(System& sys, long max_steps = 100000) {
+  long in_contact = 0;
+  bool touched = false;
+  for (long s = 0; s < max_steps; ++s) {
+    sys.step();
+    if (!sys.contacts().empty()) {
+      touched = true;
+      ++in_contact;
+    } else if (touched) {
+      break;
+    }
+  }
+  REQUIRE(touched);
+  return static_cast<double>(in_contact) * sys.time_step();
+}
+
+template <int D>
+void check_duration() {
+  dem_system<D, linear_spring_dashpot> sys;
+  head_on(sys);
+  sys.set_contact(0, 0, linear_spring_dashpot::params(1e6, 0.0, 0.0, 0.0, 0.0));
+  const double tc = pi * std::sqrt(0.5 / 1e6);  // 2.2214 ms
+  sys.set_time_step(tc / 400.0);
+  const double measured = collide(sys);
+  MESSAGE(D, "D contact duration ", measured, " s, analytic ", tc, " s");
+  CHECK(std::abs(measured - tc) < 1e-2 * tc);
+  // elastic: the particles swap velocities
+  CHECK(sys.particles.v[0][0] == doctest::Approx(-1.0).epsilon(1e-3));
+  CHECK(sys.particles.v[1][0] == doctest::Approx(1.0).epsilon(1e-3));
+}
+
+/// A particle dropped (no gravity, 1 m/s) on a fixed block with the brittle Mohr–Coulomb law and
+/// viscous normal damping of restitution e.
+template <int D>
+double rebound(double e) {
+  dem_system<D, brittle_mohr_coulomb, viscous_normal_damping> sys{viscous_normal_damping(e)};
+  simplex_mesh<D> block;
+  if constexpr (D == 2) {
+    block = structured_rectangle({-1.0, -1.0}, {1.0, 0.0}, 1, 1);
+  } else {
+    block = structured_box({-1.0, -1.0, -1.0}, {1.0, 1.0, 0.0}, 1, 1, 1);
+  }
+  sys.add_block(block, 1);
+  vec<D> x = vec<D>::Zero();
+  x[D - 1] = 0.05 + 1e-5;
+  x[0] = 0.1;  // away from the internal diagonal of the top face
+  if constexpr (D == 3) x[1] = 0.3;
+  sys.particles.add(x, 0.05, 2500.0);
+  sys.particles.v[0][D - 1] = -1.0;
+  contact_material rock;
+  rock.young = 1e7;
+  rock.friction_deg = 30.0;
+  sys.set_contact(0, 1, brittle_mohr_coulomb::particle_block(rock, rock));
+  const double kn = rock.young * dimension<D>::contact_area(0.05) / 0.05;
+  const double tc = pi * std::sqrt(sys.particles.m[0] / kn);
+  sys.set_time_step(tc / 100.0);
+  collide(sys);
+  return sys.particles.v[0][D - 1];
+}
+
+}  // namespace
+
+TEST_CASE("normal impact: contact duration π√(m*/k) within 1 %") {
+  check_duration<2>();
+  check_duration<3>();
+}
+
+TEST_CASE("normal impact: restitution from the viscous normal damping policy within 0.5 %") {
+  for (double e : {0.9, 0.5, 0.3}) {
+    CAPTURE(e);
+    const double e2 = rebound<2>(e), e3 = rebound<3>(e);
+    MESSAGE("input e ", e, ": measured 2D ", e2, ", 3D ", e3);
+    CHECK(std::abs(e2 - e) < 5e-3 * e);
+    CHECK(std::abs(e3 - e) < 5e-3 * e);
+  }
+  CHECK(viscous_normal_damping(0.5).zeta == doctest::Approx(0.21545).epsilon(1e-4));
+  CHECK_THROWS_AS(viscous_normal_damping(0.0), bpcm::error);
+  CHECK_THROWS_AS(viscous_normal_damping(1.5), bpcm::error);
+}
+
+TEST_CASE("undamped impacts conserve energy over 100 impacts between two fixed walls") {
+  dem_system<2, brittle_mohr_coulomb> sys;
+  // walls at x < −0.1 and x > 0.1; a disc of R = 0.05 flies between them
+  sys.add_block(structured_rectangle({-1.1, -1.0}, {-0.1, 1.0}, 1, 1), 1);
+  sys.add_block(structured_rectangle({0.1, -1.0}, {1.1, 1.0}, 1, 1), 1);
+  sys.particles.add(vec<2>(0.0, 0.3), 0.05, 2500.0);
+  sys.particles.v[0] = vec<2>(2.0, 0.0);
+  contact_material rock;
+  rock.young = 1e8;
+  rock.friction_deg = 20.0;
+  sys.set_contact(0, 1, brittle_mohr_coulomb::particle_block(rock, rock));
+  // t_c/100 (THEORY.md §2.3: validation impacts need many steps per contact; the default
+  // safety factor gives about 12, and the energy then wanders by ±0.5 % per impact)
+  const double tc = pi * std::sqrt(sys.particles.m[0] / (2.0 * rock.young));
+  sys.set_time_step(tc / 100.0);
+  const double e0 = sys.particles.kinetic_energy();
+  int impacts = 0;
+  bool touching = false;
+  while (impacts < 100 || touching) {
+    sys.step();
+    const bool now = !sys.contacts().empty();
+    if (now && !touching) ++impacts;
+    touching = now;
+    if (sys.time > 10.0) FAIL("fewer than 100 impacts in 10 s");
+  }
+  const double drift = std::abs(sys.particles.kinetic_energy() - e0) / e0;
+  MESSAGE("energy drift after ", impacts, " impacts (", sys.time, " s): ", drift);
+  CHECK(drift < 1e-3);
+}
+
+template <int D>
+void check_momentum() {
+  dem_system<D, brittle_mohr_coulomb> sys;
+  vec<D> xb = vec<D>::Zero();
+  xb[0] = 0.1 + 1e-4;
+  xb[1] = 0.04;  // oblique: friction and rotation take part
+  if constexpr (D == 3) xb[2] = -0.02;
+  sys.particles.add(vec<D>::Zero(), 0.05, 2500.0);
+  sys.particles.add(xb, 0.06, 2000.0);
+  sys.particles.v[0][0] = 1.5;
+  sys.particles.v[1][0] = -0.5;
+  sys.particles.v[1][1] = 0.2;
+  contact_material rock;
+  rock.young = 1e8;
+  rock.friction_deg = 25.0;
+  sys.set_contact(0, 0, brittle_mohr_coulomb::from(rock));
+  sys.use_stable_time_step(0.1);
+  auto momentum = [&] {
+    vec<D> p = vec<D>::Zero();
+    angular<D> l = dimension<D>::zero_angular();
+    for (bpcm::index i = 0; i < 2; ++i) {
+      p += sys.particles.m[i] * sys.particles.v[i];
+      l += dimension<D>::torque(sys.particles.x[i], sys.particles.m[i] * sys.particles.v[i]) +
+           sys.particles.inertia[i] * sys.particles.w[i];
+    }
+    return std::pair{p, l};
+  };
+  const auto [p0, l0] = momentum();
+  collide(sys);
+  const auto [p1, l1] = momentum();
+  double spin;
+  if constexpr (D == 2) {
+    spin = std::abs(sys.particles.w[0]);
+    CHECK(std::abs(l1 - l0) < 1e-12 * (1.0 + std::abs(l0)));
+  } else {
+    spin = sys.particles.w[0].norm();
+    CHECK((l1 - l0).norm() < 1e-12 * (1.0 + l0.norm()));
+  }
+  MESSAGE(D, "D momentum change ", (p1 - p0).norm(), " of ", p0.norm(), "; spin after ", spin);
+  CHECK((p1 - p0).norm() < 1e-12 * p0.norm());
+  CHECK(spin > 1e-3);  // the tangential force did act
+}
+
+TEST_CASE("an oblique frictional impact conserves linear and angular momentum to round-off") {
+  check_momentum<2>();
+  check_momentum<3>();
+}
