@@ -183,7 +183,7 @@ inline const char* msh_unsupported_type_name(int type) {
 
 /// Signed area ×2 (2D) or signed volume ×6 (3D) of a simplex, and its longest edge.
 template <int D>
-std::pair<double, double> simplex_measure(const std::array<vec<D>, D + 1>& p) {
+std::pair<double, double> msh_simplex_measure(const std::array<vec<D>, D + 1>& p) {
   double measure = 0.0;
   if constexpr (D == 2) {
     const vec<2> a = p[1] - p[0], b = p[2] - p[0];
@@ -535,7 +535,7 @@ gmsh_mesh<D> read_gmsh(std::istream& in, const std::string& source = "<stream>")
       cell[k] = new_of_raw[raw_cells[c][k]];
       p[k] = out.mesh.nodes[cell[k]];
     }
-    const auto [measure, longest] = detail::simplex_measure<D>(p);
+    const auto [measure, longest] = detail::msh_simplex_measure<D>(p);
     // Relative test: a cell whose area (volume) is round-off next to its longest edge squared
     // (cubed) has no usable B matrix.
     if (!(std::abs(measure) > 1e-12 * std::pow(longest, D)))
