@@ -504,3 +504,24 @@ TEST_CASE("gmsh: wrong dimension and missing files") {
   }();
   CHECK(message == "bpcm: bad.msh:27: physical group 7 uses node 5, which no triangle uses");
 }
+
+TEST_CASE("gmsh: parametric node coordinates, CRLF line ends, partitioned files") {
+  // A surface block with parametric coordinates carries u v after x y z.
+  std::istringstream para(square_with({{14, "2 1 1 4"},
+                                       {19, "0 0 0 0 0"},
+                                       {20, "1 0 0 1 0"},
+                                       {21, "1 1 0 1 1"},
+                                       {22, "0 1 0 0 1"}}));
+  const auto g = read_gmsh<2>(para);
+  CHECK(g.mesh.nodes[2] == vec<2>(1.0, 1.0));
+  CHECK(read_error_2d(square_with({{14, "2 1 1 4"}})) ==
+        "bpcm: bad.msh:19: expected node coordinates (5 fields), got 3 fields: '0 0 0'");
+
+  std::string crlf;
+  for (const auto& l : square_lines) crlf += l + "\r\n";
+  std::istringstream windows(crlf);
+  CHECK(read_gmsh<2>(windows).mesh.cells.size() == 2);
+
+  CHECK(read_error_2d(square_with({{12, "$PartitionedEntities\n$EndPartitionedEntities", true}})) ==
+        "bpcm: bad.msh:12: partitioned meshes are not supported; save the mesh unpartitioned");
+}
