@@ -329,3 +329,28 @@ TEST_CASE("mesh_polygon: the slope of docs/meshing.md") {
   check_boundary(m, {slope.outer, slope.holes[0]});
   MESSAGE("slope: " << m.cells.size() << " triangles");
 }
+
+TEST_CASE("mesh_polygon: an interface line and seeds tag the two sides of a slip surface") {
+  bpcm::cgal::polygon_domain d;
+  d.outer = rectangle(0.0, 0.0, 4.0, 2.0);
+  d.lines = {{{0.0, 1.5}, {2.0, 1.0}, {4.0, 0.2}}};  // from the left edge to the right edge
+  d.seeds = {{{0.5, 1.9}, 5}, {{3.0, 0.1}, 6}};
+  d.default_region = 9;
+  const auto m = bpcm::cgal::mesh_polygon(d, {0.2, 25.0});
+  std::map<int, double> area;
+  for (idx c = 0; c < static_cast<idx>(m.cells.size()); ++c)
+    area[m.region(c)] += triangle_area(m, c);
+  const double below = polygon_area({{0, 0}, {4, 0}, {4, 0.2}, {2, 1.0}, {0, 1.5}});
+  REQUIRE(area.size() == 2);  // no cell left in the default region
+  CHECK(area[6] == doctest::Approx(below).epsilon(1e-12));
+  CHECK(area[5] == doctest::Approx(8.0 - below).epsilon(1e-12));
+  check_boundary(m, {d.outer});  // the line is inside: it adds no free edges
+
+  d.seeds = {{{5.0, 1.0}, 1}};
+  CHECK_THROWS_WITH(bpcm::cgal::mesh_polygon(d),
+                    doctest::Contains("seed 0 at (5, 1) is not inside the domain"));
+  d.seeds.clear();
+  d.lines = {{{1.0, 1.0}}};
+  CHECK_THROWS_WITH(bpcm::cgal::mesh_polygon(d),
+                    doctest::Contains("interface line 0 has 1 points"));
+}

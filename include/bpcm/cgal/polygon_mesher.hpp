@@ -6,9 +6,12 @@
 ///
 /// The domain is the outer polygon minus the holes. Region polygons inside it split it into
 /// materials: a cell gets the id of the smallest region polygon that contains it (so a region
-/// nested in another wins inside itself) and `default_region` outside all of them. Every polygon
-/// edge is a constraint: the mesh conforms to the outer boundary, the holes and the region
-/// borders (they are unions of cell edges).
+/// nested in another wins inside itself) and `default_region` outside all of them. Interface
+/// lines (open polylines: layer boundaries, slip surfaces) and region seeds are the other way to
+/// tag: a seed gives its region to the whole part of the domain that the polygons and lines
+/// enclose around it, overriding the region polygons there. Every polygon and line edge is a
+/// constraint: the mesh conforms to the outer boundary, the holes, the region borders and the
+/// interface lines (they are unions of cell edges).
 
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Delaunay_mesh_face_base_2.h>
@@ -41,12 +44,22 @@ struct polygon_region {
   int region = 0;
 };
 
-/// Outer boundary, holes (left empty) and material regions of a 2D domain.
+/// A point that tags the part of the domain around it (bounded by constraints) with `region`.
+struct region_seed {
+  vec<2> point;
+  int region = 0;
+};
+
+/// Outer boundary, holes (left empty), material regions and interfaces of a 2D domain.
 struct polygon_domain {
   polygon outer;
   std::vector<polygon> holes;
   std::vector<polygon_region> regions;
-  int default_region = 0;  ///< region of cells inside no region polygon
+  /// Open polylines that the mesh must follow (at least 2 points each, inside the outer
+  /// boundary or on it).
+  std::vector<std::vector<vec<2>>> lines;
+  std::vector<region_seed> seeds;  ///< applied after the region polygons, in order
+  int default_region = 0;          ///< region of cells inside no region polygon
 };
 
 /// Size and shape bounds for the refinement.
@@ -141,10 +154,29 @@ inline simplex_mesh<2> mesh_polygon(const polygon_domain& domain,
         std::abs(CGAL::polygon_area_2(regions.back().begin(), regions.back().end(), kernel())));
   }
 
+  std::vector<std::vector<point_2>> lines;
+  for (std::size_t l = 0; l < domain.lines.size(); ++l) {
+    lines.push_back(to_points(domain.lines[l]));
+    require(lines.back().size() >= 2, "mesh_polygon: interface line ", l, " has ",
+            lines.back().size(), " points, needs at least 2");
+    for (const auto& q : lines.back())
+      require(std::isfinite(q.x()) && std::isfinite(q.y()) && inside_or_on(outer, q),
+              "mesh_polygon: interface line ", l, " point (", q.x(), ", ", q.y(),
+              ") is not inside the outer boundary");
+  }
+
   mesh_cdt cdt;
   insert_loop(cdt, outer);
   for (const auto& h : holes) insert_loop(cdt, h);
   for (const auto& r : regions) insert_loop(cdt, r);
+  for (const auto& l : lines) {
+    auto previous = cdt.insert(l.front());
+    for (std::size_t i = 1; i < l.size(); ++i) {
+      const auto next = cdt.insert(l[i]);
+      if (next != previous) cdt.insert_constraint(previous, next);
+      previous = next;
+    }
+  }
 
   // The domain is marked face by face before refinement (faces lie entirely on one side of
   // every constraint, so their centroid decides); the mesher keeps the marks on new faces.
@@ -176,8 +208,10 @@ inline simplex_mesh<2> mesh_polygon(const polygon_domain& domain,
     it->second = static_cast<index>(out.nodes.size());
     out.nodes.emplace_back(v->point().x(), v->point().y());
   }
+  std::map<mesh_cdt::Face_handle, index> cell_of;
   for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
     if (!f->is_in_domain()) continue;
+    cell_of.emplace(f, static_cast<index>(out.cells.size()));
     std::array<index, 3> cell{node_of[f->vertex(0)], node_of[f->vertex(1)], node_of[f->vertex(2)]};
     const vec<2> a = out.nodes[cell[1]] - out.nodes[cell[0]];
     const vec<2> b = out.nodes[cell[2]] - out.nodes[cell[0]];
@@ -196,6 +230,34 @@ inline simplex_mesh<2> mesh_polygon(const polygon_domain& domain,
     out.cell_region.push_back(region);
   }
   require(!out.cells.empty(), "mesh_polygon: the domain is empty (holes cover the outer boundary)");
+
+  // Seeds: flood the faces reachable from the seed's face without crossing a constraint.
+  for (std::size_t s = 0; s < domain.seeds.size(); ++s) {
+    const vec<2>& p = domain.seeds[s].point;
+    require(p.allFinite(), "mesh_polygon: seed ", s, " is not finite");
+    const auto start = cdt.locate(point_2(p.x(), p.y()));
+    require(start != nullptr && !cdt.is_infinite(start) && start->is_in_domain() &&
+                in_domain(point_2(p.x(), p.y())),
+            "mesh_polygon: seed ", s, " at (", p.x(), ", ", p.y(),
+            ") is not inside the domain (outside the outer boundary or in a hole)");
+    std::vector<mesh_cdt::Face_handle> stack{start};
+    std::vector<char> done(out.cells.size(), 0);
+    done[cell_of.at(start)] = 1;
+    while (!stack.empty()) {
+      const auto f = stack.back();
+      stack.pop_back();
+      out.cell_region[cell_of.at(f)] = domain.seeds[s].region;
+      for (int k = 0; k < 3; ++k) {
+        const auto g = f->neighbor(k);
+        if (cdt.is_constrained({f, k}) || !g->is_in_domain()) continue;
+        char& seen = done[cell_of.at(g)];
+        if (!seen) {
+          seen = 1;
+          stack.push_back(g);
+        }
+      }
+    }
+  }
   return out;
 }
 
