@@ -4,8 +4,11 @@
   plot_uniaxial.py curve CSV PNG [--ucs PA] [--label TEXT] [--more CSV:LABEL ...]
       stress-strain curve(s) from the example's CSV (axial_strain,axial_stress), with the
       analytical peak 2c tan(45 + phi/2) as a dashed line.
-  plot_uniaxial.py band VTU PNG [--field shear_plastic_strain]
-      map of an element field of a 2D frame (needs meshio), e.g. where plastic strain localises.
+  plot_uniaxial.py band PNG VTU[:TITLE] [VTU[:TITLE] ...] [--field shear_plastic_strain]
+                       [--vmax V]
+      maps of an element field of 2D frames side by side (needs meshio), e.g. where plastic
+      strain localises. The colour scale stops at --vmax (default: the ultimate shear plastic
+      strain of the paper, 0.01), so the band shows instead of the few most strained elements.
 """
 import argparse
 import csv
@@ -45,26 +48,29 @@ def curve(args):
 
 
 def band(args):
-    import meshio
     import matplotlib.tri as mtri
+    import meshio
     import numpy as np
 
-    mesh = meshio.read(args.vtu)
-    tris = np.concatenate([b.data for b in mesh.cells if b.type == "triangle"])
-    values = np.concatenate(
-        [np.asarray(v, dtype=float).reshape(len(v), -1)[:, 0] for v in mesh.cell_data[args.field]])
-    pts = np.asarray(mesh.points, dtype=float)
-    fig, ax = plt.subplots(figsize=(3.6, 6))
-    t = mtri.Triangulation(pts[:, 0], pts[:, 1], tris)
-    art = ax.tripcolor(t, facecolors=values, cmap="inferno", edgecolors="none")
-    fig.colorbar(art, ax=ax, label=args.field.replace("_", " "), shrink=0.8)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    if args.title:
-        ax.set_title(args.title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(args.png, dpi=130)
+    frames = [f.split(":", 1) if ":" in f else (f, "") for f in args.frames]
+    fig, axes = plt.subplots(1, len(frames), figsize=(3.0 * len(frames) + 1.2, 5.2), squeeze=False)
+    art = None
+    for ax, (path, title) in zip(axes[0], frames):
+        mesh = meshio.read(path)
+        tris = np.concatenate([b.data for b in mesh.cells if b.type == "triangle"])
+        values = np.concatenate([np.asarray(v, dtype=float).reshape(len(v), -1)[:, 0]
+                                 for v in mesh.cell_data[args.field]])
+        pts = np.asarray(mesh.points, dtype=float)
+        t = mtri.Triangulation(pts[:, 0], pts[:, 1], tris)
+        art = ax.tripcolor(t, facecolors=values, cmap="inferno", vmin=0.0, vmax=args.vmax,
+                           edgecolors="none")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        if title:
+            ax.set_title(title, fontsize=9)
+    axes[0][0].set_ylabel("y [m]")
+    fig.colorbar(art, ax=list(axes[0]), label=args.field.replace("_", " "), shrink=0.8)
+    fig.savefig(args.png, dpi=130, bbox_inches="tight")
 
 
 def main():
@@ -77,10 +83,10 @@ def main():
     c.add_argument("--label", default="bpcm")
     c.add_argument("--more", nargs="*", default=[])
     b = sub.add_parser("band")
-    b.add_argument("vtu")
     b.add_argument("png")
+    b.add_argument("frames", nargs="+")
     b.add_argument("--field", default="shear_plastic_strain")
-    b.add_argument("--title", default="")
+    b.add_argument("--vmax", type=float, default=0.01)
     args = p.parse_args()
     curve(args) if args.what == "curve" else band(args)
 

@@ -4,6 +4,7 @@
 //   uniaxial_compression [--dim 2|3] [--cohesion 3e6] [--tension 1e6] [--friction-deg 45]
 //                        [--dilation-deg 10] [--youngs 30e9] [--poisson 0.25]
 //                        [--elements 7580] [--csv FILE] [--vtk DIR] [--plot FILE.png] [--out DIR]
+//                        [--platens smooth|rough]
 //
 // Prints progress, writes the CSV `axial_strain,axial_stress` (compression positive) and ends
 // with the line `peak_stress=<Pa>`.
@@ -60,7 +61,7 @@ command_line parse(int argc, char** argv) {
       std::cout << "usage: uniaxial_compression [--dim 2|3] [--cohesion 3e6] [--tension 1e6]\n"
                    "         [--friction-deg 45] [--dilation-deg 10] [--youngs 30e9]\n"
                    "         [--poisson 0.25] [--elements 7580] [--csv FILE] [--vtk DIR]\n"
-                   "         [--plot FILE.png] [--out DIR]\n";
+                   "         [--plot FILE.png] [--out DIR] [--platens smooth|rough]\n";
       std::exit(0);
     }
     bpcm::require(i + 1 < argc, "uniaxial_compression: option ", option, " needs a value");
@@ -73,6 +74,10 @@ command_line parse(int argc, char** argv) {
       const double d = number(option, value);
       bpcm::require(d == 2 || d == 3, "uniaxial_compression: --dim must be 2 or 3, got ", value);
       c.run.dim = static_cast<int>(d);
+    } else if (option == "--platens") {
+      bpcm::require(value == "smooth" || value == "rough",
+                    "uniaxial_compression: --platens must be smooth or rough, got '", value, "'");
+      c.run.rough_platens = value == "rough";
     } else if (option == "--elements") {
       const double n = number(option, value);
       bpcm::require(n >= 1 && n == static_cast<int>(n),
@@ -143,8 +148,9 @@ int run(const command_line& c) {
   const uniaxial::options& o = c.run;
   std::printf(
       "uniaxial_compression: %dD, E = %g Pa, nu = %g, c = %g Pa, sigma_t = %g Pa, "
-      "phi = %g deg, psi = %g deg\n",
-      D, o.youngs, o.poisson, o.cohesion, o.tension, o.friction_deg, o.dilation_deg);
+      "phi = %g deg, psi = %g deg, %s platens\n",
+      D, o.youngs, o.poisson, o.cohesion, o.tension, o.friction_deg, o.dilation_deg,
+      o.rough_platens ? "rough" : "frictionless");
   bpcm::csv_writer csv(*c.csv, {"axial_strain", "axial_stress"});
   std::optional<bpcm::vtk::pvd_series> series;
   if (c.vtk) series.emplace(*c.vtk / "uniaxial_compression.pvd");

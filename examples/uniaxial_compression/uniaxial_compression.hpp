@@ -1,9 +1,9 @@
 #pragma once
 /// \file
 /// The uniaxial compression test of the seed paper (§4, Fig. 8) as a reusable driver: a rock
-/// prism between two rigid, frictionless (roller) platens, the top one moving down at a constant
-/// slow velocity, the bottom one fixed. The tests run it on small meshes; the example program
-/// runs it on the paper's mesh and writes the curve and VTK frames.
+/// prism between two rigid platens, frictionless (rollers) by default, the top one moving down at a
+/// constant slow velocity, the bottom one fixed. The tests run it on small meshes; the example
+/// program runs it on the paper's mesh and writes the curve and VTK frames.
 ///
 /// Frictionless platens keep the stress uniform up to the peak, so the peak can be compared with
 /// the analytical UCS = 2c·tan(45° + φ/2) (THEORY.md §3.2). Failed elements are not replaced by
@@ -34,6 +34,9 @@ struct options {
   double ultimate_tensile_strain = 0.001;  ///< paper: 0.1 %
   int elements = 7580;                     ///< target element count (the mesh gets close to it)
   double width = 0.1, height = 0.2;        ///< 2D: 0.1 × 0.2 m; 3D: 0.1 × 0.1 × 0.2 m
+  /// Rough platens hold the end faces laterally (no slip), which confines the ends and lifts the
+  /// peak; the default frictionless rollers give the analytical UCS.
+  bool rough_platens = false;
   /// Loading time to the analytical peak strain, in P-wave transit times over the height: large
   /// enough for a quasi-static response with local damping.
   double transits_to_peak = 100.0;
@@ -124,8 +127,15 @@ result run(const options& o, Observer&& observe) {
   const double velocity = analytic_strain * o.height / load_time;
   bpcm::prescribe_component(sys.nodes, top, axis, -velocity);
   bpcm::prescribe_component(sys.nodes, bottom, axis, 0.0);
-  for (int k = 0; k < D - 1; ++k) sys.nodes.prescribe_component(bottom.front(), k, 0.0);
-  if constexpr (D == 3) sys.nodes.prescribe_component(bottom.back(), 1, 0.0);
+  if (o.rough_platens) {
+    for (int k = 0; k < D - 1; ++k) {
+      bpcm::prescribe_component(sys.nodes, top, k, 0.0);
+      bpcm::prescribe_component(sys.nodes, bottom, k, 0.0);
+    }
+  } else {
+    for (int k = 0; k < D - 1; ++k) sys.nodes.prescribe_component(bottom.front(), k, 0.0);
+    if constexpr (D == 3) sys.nodes.prescribe_component(bottom.back(), 1, 0.0);
+  }
   for (auto i : top) sys.nodes.v[i][axis] = 0.0;  // start from rest; the platen ramps up below
 
   const double area = D == 2 ? o.width : o.width * o.width;

@@ -72,6 +72,14 @@ void patch_test(bpcm::simplex_mesh<E::dim> mesh) {
     for (int k = 0; k < E::nodes; ++k) v[k] = a * x[k] + b;
     const bpcm::voigt de = bpcm::strain_increment<D>(bpcm::velocity_gradient<E>(g, v), 1.0);
     CHECK((de - strain).norm() <= 1e-12 * strain.norm());
+    Eigen::Matrix<double, D * E::nodes, 1> u;
+    for (int k = 0; k < E::nodes; ++k) u.template segment<D>(D * k) = v[k];
+    CHECK((bpcm::b_matrix<E>(g) * u - strain).norm() <= 1e-12 * strain.norm());
+    // f = −V Bᵀσ is the same as the ∇N form.
+    const Eigen::Matrix<double, D * E::nodes, 1> f =
+        -sys.elements.volume0[e] * bpcm::b_matrix<E>(g).transpose() * stress;
+    const auto f_grad = bpcm::internal_forces<E>(g, sys.elements.volume0[e], stress);
+    CHECK((f - f_grad.reshaped()).norm() <= 1e-12 * f.norm());
     CHECK((sys.elements.stress[e] - stress).norm() <= 1e-12 * stress.norm());
   }
   // Force scale: the force one element's stress puts on one of its nodes.

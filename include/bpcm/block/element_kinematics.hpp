@@ -46,6 +46,30 @@ void jaumann_rotate(voigt& stress, const mat<D>& l, double dt) {
   stress = stress_voigt(s + (w * s - s * w) * dt);
 }
 
+/// The strain–displacement matrix B (Voigt-6 rows [xx, yy, zz, yz, zx, xy], engineering shear;
+/// D columns per node), so that ε = B u for nodal displacements u stacked node by node
+/// (THEORY.md §2.1). The step itself works with ∇N directly; B is for assembling and checking.
+template <element E>
+Eigen::Matrix<double, 6, E::dim * E::nodes> b_matrix(const shape_gradient_matrix<E>& g) {
+  Eigen::Matrix<double, 6, E::dim* E::nodes> b =
+      Eigen::Matrix<double, 6, E::dim * E::nodes>::Zero();
+  for (int i = 0; i < E::nodes; ++i) {
+    const int c = E::dim * i;
+    b(0, c) = g(0, i);      // εxx = ∂ux/∂x
+    b(1, c + 1) = g(1, i);  // εyy = ∂uy/∂y
+    b(5, c) = g(1, i);      // γxy = ∂ux/∂y + ∂uy/∂x
+    b(5, c + 1) = g(0, i);
+    if constexpr (E::dim == 3) {
+      b(2, c + 2) = g(2, i);  // εzz
+      b(3, c + 1) = g(2, i);  // γyz
+      b(3, c + 2) = g(1, i);
+      b(4, c) = g(2, i);  // γzx
+      b(4, c + 2) = g(0, i);
+    }
+  }
+  return b;
+}
+
 /// Internal nodal forces f_i = −∫ B_iᵀσ dV = −V σ·∇N_i (THEORY.md §2.2), with V the current
 /// measure (area per unit thickness in 2D). Column i is the force on node i.
 template <element E>
