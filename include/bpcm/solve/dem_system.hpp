@@ -132,7 +132,9 @@ class dem_system {
   }
 
   /// Stable step 2/√(max λ) from the current contacts and, for every particle, one contact with
-  /// a block and one with an equal particle that may form (solve/time_step.hpp).
+  /// a block and one with an equal particle that may form (solve/time_step.hpp). Normal and
+  /// tangential springs are summed, which is conservative by up to √(1 + (1 + m r²/I) k_t/k_n)
+  /// for a single contact.
   double critical_time_step() {
     if (!detected_) detect();
     const double lever = lock_rotation ? 0.0 : 1.0 / dimension<D>::inertia_factor;
@@ -157,24 +159,34 @@ class dem_system {
         }
       }
     }
+    // Contacts that may form: with a block of a material paired with the particle's, and with
+    // an equal particle of a paired material when there is another particle.
+    std::vector<char> block_material(static_cast<std::size_t>(materials_), 0),
+        particle_material(static_cast<std::size_t>(materials_), 0);
+    for (int m : cell_material_)
+      if (m < materials_) block_material[m] = 1;
+    for (int m : particles.material)
+      if (m < materials_) particle_material[m] = 1;
     for (index i = 0; i < particles.size(); ++i) {
-      if (particles.fixed[i]) continue;
+      const int mi = particles.material[i];
+      if (particles.fixed[i] || mi >= materials_) continue;
       for (int other = 0; other < materials_; ++other) {
-        if (particles.material[i] >= materials_ ||
-            !set_[particles.material[i] * materials_ + other])
-          continue;
-        const params& p = table_[particles.material[i] * materials_ + other];
+        if (!set_[mi * materials_ + other]) continue;
+        const params& p = table_[mi * materials_ + other];
         contact_kinematics<D> k;
-        k.kind = contact_kind::particle_block;
-        k.radius_2 = particles.r[i];
         k.reduced_mass = particles.m[i];
-        const contact_stiffness pb = Law::template stiffness<D>(p, k);
-        k.kind = contact_kind::particle_particle;
-        k.radius_1 = particles.r[i];
-        const contact_stiffness pp = Law::template stiffness<D>(p, k);
-        const double kn = std::max(pb.normal, 2.0 * pp.normal);
-        const double kt = std::max(pb.tangential, 2.0 * pp.tangential);
-        bound.at_least(i, particles.m[i], kn + (1.0 + lever) * kt);
+        if (block_material[other]) {
+          k.kind = contact_kind::particle_block;
+          k.radius_2 = particles.r[i];
+          const contact_stiffness s = Law::template stiffness<D>(p, k);
+          bound.at_least(i, particles.m[i], s.normal + (1.0 + lever) * s.tangential);
+        }
+        if (particle_material[other] && particles.size() > 1) {
+          k.kind = contact_kind::particle_particle;
+          k.radius_1 = k.radius_2 = particles.r[i];
+          const contact_stiffness s = Law::template stiffness<D>(p, k);
+          bound.at_least(i, particles.m[i], 2.0 * (s.normal + (1.0 + lever) * s.tangential));
+        }
       }
     }
     return bound.critical();
