@@ -118,8 +118,8 @@ BENCHMARK(detect_pocm_narrow)
     ->Range(1000, 1000000)
     ->Unit(benchmark::kMillisecond);
 
-/// Radius ratio 1:10: the default cell (mean box width, at least max/8) against a cell sized
-/// from the largest particle.
+/// Radius ratio 1:10 (radii log-uniform in [0.5, 5]): the default cell (the widest box) against
+/// a cell of the mean box width 2 (E[r] + margin) = 2 (1.954 + 0.05) ≈ 4.0.
 void detect_pocm_wide_default(benchmark::State& state) {
   bpcm::pocm broad;
   run_broad<3>(state, broad, true);
@@ -127,12 +127,26 @@ void detect_pocm_wide_default(benchmark::State& state) {
 }
 BENCHMARK(detect_pocm_wide_default)->Arg(100000)->Unit(benchmark::kMillisecond);
 
-void detect_pocm_wide_maxcell(benchmark::State& state) {
-  bpcm::pocm broad(2.0 * (5.0 + margin));  // largest radius is 5
+void detect_pocm_wide_meancell(benchmark::State& state) {
+  bpcm::pocm broad(4.0);
   run_broad<3>(state, broad, true);
   state.counters["cell"] = broad.last().cell_size;
 }
-BENCHMARK(detect_pocm_wide_maxcell)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(detect_pocm_wide_meancell)->Arg(100000)->Unit(benchmark::kMillisecond);
+
+/// Cell size sweep at 10⁵ particles (second argument: cell edge × 10, in particle radii): the
+/// default, the widest box 2 (1.2 + margin) = 2.5, should be near the best.
+void detect_pocm_cell(benchmark::State& state) {
+  bpcm::pocm broad(0.1 * static_cast<double>(state.range(1)));
+  run_broad<3>(state, broad);
+}
+BENCHMARK(detect_pocm_cell)
+    ->Args({100000, 15})
+    ->Args({100000, 20})
+    ->Args({100000, 25})
+    ->Args({100000, 30})
+    ->Args({100000, 40})
+    ->Unit(benchmark::kMillisecond);
 
 void detect_pocm_2d(benchmark::State& state) {
   bpcm::pocm broad;
