@@ -151,6 +151,7 @@ int run(const command_line& c) {
       "phi = %g deg, psi = %g deg, %s platens\n",
       D, o.youngs, o.poisson, o.cohesion, o.tension, o.friction_deg, o.dilation_deg,
       o.rough_platens ? "rough" : "frictionless");
+  (void)uniaxial::material(o);  // validates the material before any output file is created
   bpcm::csv_writer csv(*c.csv, {"axial_strain", "axial_stress"});
   std::optional<bpcm::vtk::pvd_series> series;
   if (c.vtk) series.emplace(*c.vtk / "uniaxial_compression.pvd");
