@@ -20,7 +20,7 @@ struct scene {
   std::vector<bpcm::facet<D>> facets;
 };
 
-enum class layout { uniform, clustered, wide_ratio };
+enum class layout { uniform, clustered, wide_ratio, corner };
 
 /// A block mesh of the unit square/cube scaled by `size`, interior nodes perturbed by up to
 /// `jitter` of a cell (the boundary stays convex-or-flat only if jitter is 0).
@@ -46,7 +46,10 @@ scene<D> make(layout kind, int particles, int cells, double r0, unsigned seed) {
   const double size = 10.0;
   s.mesh = block_mesh<D>(size, cells, 0.2, rng);
   s.facets = bpcm::free_facets<D>(s.mesh.nodes, s.mesh.cells);
-  std::uniform_real_distribution<double> u(-0.5 * size, 1.5 * size);
+  // `corner`: particles over one corner of the block only, so that most facet boxes reach out
+  // of the particle region (the broad phase clips them) or lie wholly outside it.
+  std::uniform_real_distribution<double> u(-0.5 * size,
+                                           kind == layout::corner ? 0.35 * size : 1.5 * size);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> g(0.0, 1.0);
   std::vector<bpcm::vec<D>> cluster_centres;

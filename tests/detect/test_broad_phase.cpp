@@ -57,6 +57,10 @@ TEST_CASE_TEMPLATE("pocm equals brute force on random scenes", T, std::integral_
     check_scene<D>(scene::make<D>(scene::layout::wide_ratio, n / 2, cells, 0.3 * r0, 14), 0.0, 0.0,
                    broad, false);
   }
+  SUBCASE("particles over one corner of the block: facet boxes clipped to the particle region") {
+    check_scene<D>(scene::make<D>(scene::layout::corner, n, cells, 0.5 * r0, 18), 0.0, 0.0, broad,
+                   false);
+  }
   SUBCASE("fixed cell sizes, tiny and huge") {
     const auto s = scene::make<D>(scene::layout::uniform, n, cells, r0, 15);
     pocm tiny(0.3 * r0), huge(50.0);
