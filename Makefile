@@ -34,7 +34,7 @@ test-release: configure
 # The whole suite once more under AddressSanitizer + UndefinedBehaviorSanitizer.
 test-asan: deps
 	cmake -S . -B $(ASAN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBPCM_SANITIZE=ON \
-	      -DBPCM_BUILD_BENCHMARKS=OFF -DBPCM_BUILD_EXAMPLES=OFF
+	      -DBPCM_BUILD_BENCHMARKS=OFF -DBPCM_BUILD_EXAMPLES=OFF -DBPCM_HEADER_TEST=OFF
 	cmake --build $(ASAN) -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --test-dir $(ASAN) --output-on-failure -j $(JOBS) -LE no_sanitize

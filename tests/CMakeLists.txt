@@ -42,6 +42,9 @@ if(TARGET bpcm::cgal)
 endif()
 
 # ---- every public header compiles on its own (one TU each) and all together (ODR) ----
+# A compile-time property: the sanitizer build skips it (BPCM_HEADER_TEST=OFF) to save CI time.
+option(BPCM_HEADER_TEST "Build the header self-containment test" ON)
+if(BPCM_HEADER_TEST)
 file(GLOB_RECURSE bpcm_headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
      ${PROJECT_SOURCE_DIR}/include/bpcm/*.hpp)
 set(header_sources "")
@@ -66,6 +69,7 @@ endif()
 target_compile_options(bpcm_test_headers PRIVATE ${bpcm_warnings})
 add_test(NAME headers COMMAND bpcm_test_headers)
 set_tests_properties(headers PROPERTIES LABELS "unit")
+endif()
 
 # ---- a wrong configuration must fail to compile with a readable "bpcm:" message ----
 file(GLOB compile_fail_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/*.cpp)

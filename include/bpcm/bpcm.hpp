@@ -4,5 +4,7 @@
 /// bpcm::cgal for that).
 
 #include "bpcm/core.hpp"
+#include "bpcm/detect.hpp"
 #include "bpcm/geometry.hpp"
+#include "bpcm/io.hpp"
 #include "bpcm/mesh.hpp"
