@@ -4,5 +4,6 @@
 
 #include "bpcm/io/csv.hpp"
 #include "bpcm/io/gmsh.hpp"
+#include "bpcm/io/lammps_data.hpp"
 #include "bpcm/io/progress.hpp"
 #include "bpcm/io/vtk.hpp"
