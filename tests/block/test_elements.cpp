@@ -222,3 +222,27 @@ TEST_CASE("an element turned inside out during a step is reported") {
   const std::string msg = message_of([&] { sys.step(1e-6); });
   CHECK(has(msg, "turned inside out during the step (signed area"));
 }
+
+TEST_CASE("several bodies keep their own nodes, elements and materials") {
+  bpcm::block_system<bpcm::tri3, bpcm::linear_elastic> sys;
+  auto heavy = rock();
+  heavy.density = 10000.0;
+  const auto b0 = sys.add_body(bpcm::structured_rectangle({0, 0}, {1, 1}, 2, 2), rock());
+  const auto b1 = sys.add_body(bpcm::structured_rectangle({2, 0}, {3, 1}, 1, 1), heavy);
+  CHECK(b0 == 0);
+  CHECK(b1 == 1);
+  CHECK(sys.nodes.size() == 9 + 4);
+  CHECK(sys.elements.size() == 8 + 2);
+  CHECK(sys.bodies[1].first_node == 9);
+  CHECK(sys.bodies[1].first_element == 8);
+  CHECK(sys.elements.body[9] == 1);
+  CHECK(sys.material_of(9).density == 10000.0);
+  for (auto id : sys.elements.nodes[9]) CHECK(id >= 9);  // connectivity offset into the store
+  double m1 = 0.0;
+  for (bpcm::index i = 9; i < 13; ++i) m1 += sys.nodes.m[i];
+  CHECK(m1 == doctest::Approx(10000.0));
+  // The Courant step is the minimum over both bodies, each with its own density and size.
+  const double cp0 = std::sqrt(36e9 / 2500.0), cp1 = std::sqrt(36e9 / 10000.0);
+  const double h0 = 0.5 / std::sqrt(2.0), h1 = 1.0 / std::sqrt(2.0);
+  CHECK(sys.critical_time_step() == doctest::Approx(std::min(h0 / cp0, h1 / cp1)));
+}
