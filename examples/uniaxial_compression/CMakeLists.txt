@@ -6,3 +6,19 @@ target_compile_definitions(uniaxial_compression PRIVATE
 if(OpenMP_CXX_FOUND)
   target_link_libraries(uniaxial_compression PRIVATE OpenMP::OpenMP_CXX)
 endif()
+
+# The command-line contract: a small run ends with `peak_stress=<Pa>` near 14.5 MPa, and an
+# unknown option is rejected with a bpcm: message.
+if(BPCM_BUILD_TESTS)
+  add_test(NAME example_uniaxial_compression
+           COMMAND uniaxial_compression --elements 200
+                   --csv ${CMAKE_CURRENT_BINARY_DIR}/check/stress_strain.csv)
+  set_tests_properties(example_uniaxial_compression PROPERTIES
+    PASS_REGULAR_EXPRESSION "\npeak_stress=14[45][0-9][0-9][0-9][0-9][0-9](\\.[0-9]*)?\n$"
+    LABELS "example;no_sanitize")
+  add_test(NAME example_uniaxial_compression_bad_option
+           COMMAND uniaxial_compression --frobnicate 1)
+  set_tests_properties(example_uniaxial_compression_bad_option PROPERTIES
+    PASS_REGULAR_EXPRESSION "bpcm: uniaxial_compression: unknown option '--frobnicate'"
+    LABELS "example;no_sanitize")
+endif()
