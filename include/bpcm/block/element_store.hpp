@@ -19,7 +19,7 @@ struct element_store {
   static constexpr int dim = E::dim;
   using connectivity = std::array<index, E::nodes>;
 
-  std::vector<connectivity> nodes;       ///< node indices into the node_store, counter-clockwise
+  std::vector<connectivity> nodes;       ///< node indices into the node_store, positively oriented
   std::vector<voigt> stress;             ///< Cauchy stress [xx, yy, zz, yz, zx, xy]
   std::vector<typename L::state> state;  ///< law state (plastic strains, current c and σt, ...)
   std::vector<std::uint8_t> alive;       ///< 0 once the element is deleted (replacement)
