@@ -295,3 +295,38 @@ static_assert(bonding_contact_law<brittle_mohr_coulomb, 3>);
 static_assert(!bonding_contact_law<linear_spring_dashpot, 3>);
 static_assert(contact_damping_policy<viscous_normal_damping> &&
               !contact_damping_policy<no_damping>);
+
+TEST_CASE("a moving block drags a particle by friction until it moves with the block") {
+  // Rotation locked: the particle accelerates at μ g until it reaches the block speed U.
+  dem_system<2, brittle_mohr_coulomb> sys;
+  const double speed = 0.5;
+  sys.add_block(structured_rectangle({-5.0, -1.0}, {5.0, 0.0}, 1, 1), 1, vec<2>(speed, 0.0));
+  sys.particles.add(above_floor<2>(0.05), 0.05, 2500.0);
+  sys.gravity = vec<2>(0.0, -9.81);
+  sys.lock_rotation = true;
+  contact_material rock;
+  rock.young = 1e8;
+  rock.friction_deg = 20.0;
+  sys.set_contact(0, 1, brittle_mohr_coulomb::from(rock));
+  sys.use_stable_time_step();
+  const double mu_g = std::tan(20.0 * pi / 180.0) * 9.81;
+  sys.run_until(0.05);
+  const double t1 = sys.time;
+  CHECK(sys.particles.v[0].x() == doctest::Approx(mu_g * t1).epsilon(1e-2));
+  sys.run_until(1.5 * speed / mu_g);
+  CHECK(sys.particles.v[0].x() == doctest::Approx(speed).epsilon(1e-3));
+  CHECK(sys.block_nodes.x[0].x() == doctest::Approx(-5.0 + speed * sys.time));
+}
+
+TEST_CASE("local damping on particles scales a free particle's acceleration by 1 − α") {
+  dem_system<3, brittle_mohr_coulomb, local_damping> sys{local_damping(0.3)};
+  sys.particles.add(vec<3>(0, 0, 0), 0.1, 1000.0);
+  sys.particles.w[0] = vec<3>(1.0, 0.0, 0.0);  // spins freely: no torque, no damping
+  sys.gravity = vec<3>(0.0, 0.0, -10.0);
+  sys.set_time_step(1e-3);
+  sys.run_until(0.5);
+  // the first step is a half kick from rest, undamped (v = 0 has no sign), then (1 − α) a Δt
+  const double steps = std::round(sys.time / 1e-3);
+  CHECK(sys.particles.v[0].z() == doctest::Approx(-10.0 * 1e-3 * (0.5 + 0.7 * (steps - 1.0))));
+  CHECK(sys.particles.w[0].x() == doctest::Approx(1.0));
+}
