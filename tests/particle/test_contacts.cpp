@@ -330,3 +330,26 @@ TEST_CASE("local damping on particles scales a free particle's acceleration by 1
   CHECK(sys.particles.v[0].z() == doctest::Approx(-10.0 * 1e-3 * (0.5 + 0.7 * (steps - 1.0))));
   CHECK(sys.particles.w[0].x() == doctest::Approx(1.0));
 }
+
+TEST_CASE("reusing broad-phase candidates within a Verlet skin gives bit-identical runs") {
+  auto run = [](double skin) {
+    dem_system<3, brittle_mohr_coulomb> sys;
+    sys.skin = verlet_skin<3>(skin);
+    sys.add_block(floor_block<3>(), 1);
+    for (int i = 0; i < 4; ++i)
+      sys.particles.add(above_floor<3>(0.06 + 0.11 * i) + vec<3>(0.01 * i, -0.02 * i, 0.0), 0.05,
+                        2500.0);
+    sys.gravity = vec<3>(0.0, 0.0, -9.81);
+    contact_material rock;
+    rock.young = 1e7;
+    rock.friction_deg = 25.0;
+    sys.set_contact(0, 0, brittle_mohr_coulomb::from(rock));
+    sys.set_contact(0, 1, brittle_mohr_coulomb::from(rock));
+    sys.use_stable_time_step();
+    sys.run_until(0.3);
+    return sys.particles.x;
+  };
+  const auto fresh = run(0.0), reused = run(0.02);
+  for (std::size_t i = 0; i < fresh.size(); ++i) CHECK(fresh[i] == reused[i]);
+  CHECK(fresh[3].z() < 0.06 + 0.33 - 0.05);  // they did fall onto each other
+}

@@ -7,8 +7,9 @@
 /// policy and the leap-frog integrator (solve/particle_integrator.hpp) — all resolved at compile
 /// time. One step:
 ///
-///   1. detect at x^n: candidates, particle pairs and particle–block contacts (one per particle
-///      and block cell), plus every intact bond; merge the contact history;
+///   1. detect at x^n: broad-phase candidates (rebuilt when the Verlet skin says so), particle
+///      pairs and particle–block contacts (one per particle and block cell), plus every intact
+///      bond; merge the contact history;
 ///   2. forces: gravity, then per contact the kinematics at the contact point with the
 ///      half-step velocities v^{n−½}, ω^{n−½} (Eq. 15), the law, and the force on both bodies;
 ///   3. integrate particles (damping per DOF), move the prescribed block nodes.
@@ -30,6 +31,7 @@
 #include "bpcm/detect/candidates.hpp"
 #include "bpcm/detect/particle_block.hpp"
 #include "bpcm/detect/particle_pair.hpp"
+#include "bpcm/detect/verlet.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/particle/particle_store.hpp"
 #include "bpcm/solve/contact_history.hpp"
@@ -66,6 +68,9 @@ class dem_system {
   BroadPhase broad;
   bool lock_rotation = false;
   double contact_tolerance = 0.0;  ///< paper Eq. 2
+  /// Broad-phase candidates are reused until something moved more than half this skin
+  /// (detect/verlet.hpp); 0 rebuilds them whenever anything moved.
+  verlet_skin<D> skin{0.0};
   double time = 0.0;
 
   explicit dem_system(Damping d = Damping{}, BroadPhase b = BroadPhase{}) : damping(d), broad(b) {}
