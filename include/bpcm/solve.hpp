@@ -6,6 +6,7 @@
 #include "bpcm/solve/contact_history.hpp"
 #include "bpcm/solve/damping.hpp"
 #include "bpcm/solve/dem_system.hpp"
+#include "bpcm/solve/model.hpp"
 #include "bpcm/solve/particle_integrator.hpp"
 #include "bpcm/solve/time_step.hpp"
 #include "bpcm/solve/viscous_damping.hpp"

@@ -10,7 +10,7 @@ TEST_CASE("semi-springs sit indented on their facets with the tributary area") {
   std::vector<facet<2>> facets{{{0, 1}, 0}};
   const auto springs = make_semi_springs<2>(x, facets, 0.1);
   REQUIRE(springs.size() == 2);
-  CHECK(springs[0].area == doctest::Approx(1.0));  // half of the 2 m edge
+  CHECK(springs[0].area == doctest::Approx(0.5));  // a quarter of the 2 m edge (two sides)
   const vec<2> p0 = facet_point<2>(x, facets[0], springs[0].weights);
   const vec<2> p1 = facet_point<2>(x, facets[0], springs[1].weights);
   CHECK(p0.x() == doctest::Approx(0.1));  // 0 + 0.1 (1 − 0)
@@ -22,7 +22,7 @@ TEST_CASE("semi-springs sit indented on their facets with the tributary area") {
   std::vector<facet<3>> tri{{{0, 1, 2}, 0}};
   const auto s3 = make_semi_springs<3>(y, tri, 0.3);
   REQUIRE(s3.size() == 3);
-  CHECK(s3[1].area == doctest::Approx(1.5));  // 4.5 / 3
+  CHECK(s3[1].area == doctest::Approx(0.75));  // 4.5 / 3 / 2
   const vec<3> q = facet_point<3>(y, tri[0], s3[1].weights);
   CHECK(q.x() == doctest::Approx(3.0 + 0.3 * (1.0 - 3.0)));
   CHECK(q.y() == doctest::Approx(0.3 * 1.0));
@@ -78,17 +78,20 @@ TEST_CASE("a block resting on a bed: every semi-spring of its bottom facet finds
       all.emplace_back(s, f);
   std::vector<block_contact<2>> contacts;
   semi_spring_contacts<2>(x, facets, body, springs, all, 0.0, 0.1, contacts);
-  // Body 0 (the bed) is the mother: its top-edge semi-springs at x = 1.05, 1.95, 2.05, 2.95
-  // (indent 0.05 on edges [1,2] and [2,3]) hit the block's bottom edge where they lie under it,
-  // i.e. inside (1.5, 2.5): the two at 1.95 and 2.05, each carrying half an edge (0.5 m).
+  // Seen from both sides: the bed's top-edge semi-springs at x = 1.95, 2.05 lie under the
+  // block (x in (1.5, 2.5)), and the block's bottom springs at 1.55, 2.45 lie over the bed;
+  // each carries a quarter of an edge, 1 m of interface in all.
   double area = 0.0;
+  int from_bed = 0;
   for (const auto& c : contacts) {
-    CHECK(body[facets[c.mother_facet].cell] == 0);
-    CHECK(body[facets[c.son_facet].cell] == 1);
-    CHECK(c.hit.normal.y() == doctest::Approx(-1.0));
+    const int mother = body[facets[c.mother_facet].cell];
+    CHECK(body[facets[c.son_facet].cell] == 1 - mother);
+    from_bed += mother == 0;
+    CHECK(c.hit.normal.y() == doctest::Approx(mother == 0 ? -1.0 : 1.0));
     CHECK(c.hit.gap == doctest::Approx(-1e-4));
     area += c.area;
   }
-  CHECK(contacts.size() == 2);
+  CHECK(from_bed == 2);
+  CHECK(contacts.size() == 4);
   CHECK(area == doctest::Approx(1.0));
 }

@@ -16,9 +16,12 @@
 /// it touches a son facet's edge when the closest points of the two segments lie inside both.
 /// It catches edge-to-edge crossings that no semi-spring sees.
 ///
-/// Which facet is the mother (`mother_of`): the facet of the lower body id; inside one body
-/// (faces opened by element deletion), the facet of the lower cell index. Each interface is then
-/// represented once. Facets of one body that share a node never touch: material still joins them.
+/// Mother and son. Each facet is the mother of its own semi-springs against every other facet it
+/// may touch, so an interface is seen from both sides and each side's springs carry half of the
+/// tributary area (`make_semi_springs`). Seen from one side only, a block narrower than the
+/// facets under it could sit between two rows of springs and sink through; from both sides, the
+/// finer of the two discretisations always supports the contact. Facets of one cell never
+/// touch, nor do facets of one body that share a node: material still joins them (`may_touch`).
 
 #include <algorithm>
 #include <array>
@@ -66,7 +69,7 @@ std::vector<semi_spring<D>> make_semi_springs(const std::vector<vec<D>>& x,
             ")");
     for (int v = 0; v < D; ++v) {
       // x = v + η (c − v) with c = Σ x_k / D: weight (1 − η) + η/D on v, η/D on the others.
-      semi_spring<D> s{f, {}, area / D};
+      semi_spring<D> s{f, {}, area / (2 * D)};  // half: the other side has springs too
       s.weights.fill(indent / D);
       s.weights[v] += 1.0 - indent;
       springs.push_back(s);
@@ -152,18 +155,15 @@ inline std::optional<block_hit<3>> semi_edge_target(const Eigen::Vector3d& p0,
   return block_hit<3>{n, gap, target, {1.0 - s, s, 0.0}, {1.0 - r, r, 0.0}};
 }
 
-/// True when facet `mother` (in body `mother_body`) plays the mother against `son` (in body
-/// `son_body`); false for pairs that must not touch (same cell, or the same body sharing a node).
+/// False for facet pairs that must not touch: the same cell, or the same body sharing a node.
 template <int D>
-bool mother_of(const facet<D>& mother, int mother_body, const facet<D>& son, int son_body) {
+bool may_touch(const facet<D>& mother, int mother_body, const facet<D>& son, int son_body) {
   if (mother.cell == son.cell) return false;
-  if (mother_body == son_body) {
+  if (mother_body == son_body)
     for (index a : mother.nodes)
       for (index b : son.nodes)
         if (a == b) return false;
-    return mother.cell < son.cell;
-  }
-  return mother_body < son_body;
+  return true;
 }
 
 }  // namespace bpcm
@@ -180,10 +180,15 @@ struct block_contact {
   block_hit<D> hit;
 };
 
+/// Mother and son facets touch only when they face each other: their outward normals make an
+/// angle above 120° (cosine below −½). A spring near a block corner would otherwise "touch" the
+/// side facet next to it, whose normal is perpendicular.
+inline constexpr double facing_cosine = 0.5;
+
 /// All semi-spring contacts among candidate (spring, facet) pairs, in candidate order. `body`
 /// gives each cell's body id; `max_penetration` bounds the accepted overlap (deeper is taken as
 /// the far side of a thin body, not a contact). Mother and son facets must face each other
-/// (opposed outward normals).
+/// (facing_cosine).
 template <int D>
 void semi_spring_contacts(const std::vector<vec<D>>& x, const std::vector<facet<D>>& facets,
                           const std::vector<int>& body, const std::vector<semi_spring<D>>& springs,
@@ -194,9 +199,9 @@ void semi_spring_contacts(const std::vector<vec<D>>& x, const std::vector<facet<
     const semi_spring<D>& spring = springs[s];
     const facet<D>& mother = facets[spring.facet];
     const facet<D>& son = facets[f];
-    if (!mother_of<D>(mother, body[mother.cell], son, body[son.cell])) continue;
+    if (!may_touch<D>(mother, body[mother.cell], son, body[son.cell])) continue;
     const vec<D> n_son = facet_normal<D>(x, son);
-    if (facet_normal<D>(x, mother).dot(n_son) >= 0.0) continue;
+    if (facet_normal<D>(x, mother).dot(n_son) > -facing_cosine) continue;
     std::array<vec<D>, D> corners;
     for (int k = 0; k < D; ++k) corners[k] = x[son.nodes[k]];
     auto hit = semi_spring_target<D>(facet_point<D>(x, mother, spring.weights), corners, n_son, tol,
@@ -209,7 +214,7 @@ void semi_spring_contacts(const std::vector<vec<D>>& x, const std::vector<facet<
 
 /// Semi-edge contacts (3D) among candidate (mother facet, son facet) pairs: each edge of the
 /// mother facet, indented by `indent` towards its centroid, against each edge of the son facet.
-/// The contact carries the area of one semi-spring of the mother facet.
+/// The contact carries the area of one semi-spring of the mother facet (half a third of it).
 inline void semi_edge_contacts(const std::vector<Eigen::Vector3d>& x,
                                const std::vector<facet<3>>& facets, const std::vector<int>& body,
                                const std::vector<std::pair<index, index>>& facet_pairs,
@@ -218,9 +223,9 @@ inline void semi_edge_contacts(const std::vector<Eigen::Vector3d>& x,
   for (const auto& [fm, fs] : facet_pairs) {
     const facet<3>& mother = facets[fm];
     const facet<3>& son = facets[fs];
-    if (!mother_of<3>(mother, body[mother.cell], son, body[son.cell])) continue;
+    if (!may_touch<3>(mother, body[mother.cell], son, body[son.cell])) continue;
     const Eigen::Vector3d n_son = facet_normal<3>(x, son);
-    if (facet_normal<3>(x, mother).dot(n_son) >= 0.0) continue;
+    if (facet_normal<3>(x, mother).dot(n_son) > -facing_cosine) continue;
     for (int e = 0; e < 3; ++e) {
       // Indented edge endpoints as weights on the mother facet's three nodes.
       std::array<std::array<double, 3>, 2> ends;
@@ -241,7 +246,7 @@ inline void semi_edge_contacts(const std::vector<Eigen::Vector3d>& x,
         hit->target_weights = {0.0, 0.0, 0.0};
         hit->target_weights[a] = 1.0 - r;
         hit->target_weights[b] = r;
-        out.push_back({fm, fs, no_index, facet_measure<3>(x, mother) / 3.0, *hit});
+        out.push_back({fm, fs, no_index, facet_measure<3>(x, mother) / 6.0, *hit});
       }
     }
   }

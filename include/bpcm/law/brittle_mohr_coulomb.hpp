@@ -115,10 +115,14 @@ struct brittle_mohr_coulomb {
 
   template <int D>
   static contact_stiffness stiffness(const params& p, const contact_kinematics<D>& k) {
-    return k.kind == contact_kind::particle_block
-               ? particle_block_stiffness<D>(p.young, p.shear, k.radius_2)
-               : particle_particle_stiffness<D>(p.young, p.shear, k.radius_1, k.radius_2,
-                                                k.overlap);
+    switch (k.kind) {
+      case contact_kind::particle_block:
+        return particle_block_stiffness<D>(p.young, p.shear, k.radius_2);
+      case contact_kind::particle_particle:
+        return particle_particle_stiffness<D>(p.young, p.shear, k.radius_1, k.radius_2, k.overlap);
+      default:
+        return block_block_stiffness(p.young, p.shear, k.area, k.spring_length);
+    }
   }
 
   /// A bond with the initial strengths T0, C0 of `p` (Eqs. 19–21 act on it until it breaks).
@@ -128,6 +132,16 @@ struct brittle_mohr_coulomb {
     s.tensile = p.tensile;
     s.cohesion = p.cohesion;
     return s;
+  }
+
+  /// Starts a contact with a given elastic normal force `fn` (positive in compression) and shear
+  /// force `fs` on body 2: the forces a generated particle inherits from the element's stress
+  /// (Eq. 30). Strengths already in `s` (a bond) are kept; Eqs. 19–21 act from the first step.
+  template <int D>
+  static void preload(state<D>& s, double fn, const vec<D>& fs) {
+    s.fn = fn;
+    s.fs = fs;
+    s.started = true;
   }
 
   /// True while the contact still has tensile strength or cohesion.

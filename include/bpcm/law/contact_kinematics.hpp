@@ -11,10 +11,19 @@
 
 namespace bpcm {
 
-enum class contact_kind : std::uint8_t { particle_particle = 0, particle_block = 1 };
+/// The kinds of contact. Block–block contacts are CDEM semi-springs (a mother facet's indented
+/// vertex against a son facet) and, in 3D, semi-edges (an indented edge against a son edge);
+/// see couple/semi_spring.hpp.
+enum class contact_kind : std::uint8_t {
+  particle_particle = 0,
+  particle_block = 1,
+  block_block = 2,
+  block_edge = 3
+};
 
 /// One contact between body 1 and body 2. For a particle–block contact body 1 is the block
-/// feature and body 2 the particle; for a particle pair (a, b), a < b, body 1 is a.
+/// feature and body 2 the particle; for a particle pair (a, b), a < b, body 1 is a; for a
+/// block–block contact body 1 is the son (target) facet and body 2 the mother's semi-spring.
 template <int D>
 struct contact_kinematics {
   contact_kind kind = contact_kind::particle_particle;
@@ -29,6 +38,10 @@ struct contact_kinematics {
   double reduced_mass = 0.0;  ///< m1 m2/(m1 + m2); the particle mass against a prescribed block
   /// Viscous normal dashpot coefficient c_n (N·s/m) from the damping policy; 0 without one.
   double normal_dashpot = 0.0;
+  /// Block–block contacts: the tributary area A_s of the spring and its length L = h/κ (element
+  /// size over the penalty factor), so that K_n = E A_s/L and K_t = G A_s/L.
+  double area = 0.0;
+  double spring_length = 0.0;
 };
 
 /// Normal and tangential contact stiffness (N/m; per metre of thickness in 2D).

@@ -40,8 +40,23 @@ double particle_block_area(double r) {
 /// C·A_eq (Eqs. 19–21).
 template <int D>
 double equivalent_area(const contact_kinematics<D>& k) {
-  return k.kind == contact_kind::particle_block ? particle_block_area<D>(k.radius_2)
-                                                : particle_particle_area<D>(k.radius_1, k.radius_2);
+  switch (k.kind) {
+    case contact_kind::particle_block:
+      return particle_block_area<D>(k.radius_2);
+    case contact_kind::particle_particle:
+      return particle_particle_area<D>(k.radius_1, k.radius_2);
+    default:  // block–block: the spring's tributary area
+      return k.area;
+  }
+}
+
+/// Block–block (semi-spring) stiffness: E A_s/L, G A_s/L, the same form as Eq. 27 with the
+/// spring length L = h/κ in place of the particle radius.
+inline contact_stiffness block_block_stiffness(double young, double shear, double area,
+                                               double length) {
+  require(area > 0.0 && length > 0.0, "block contact needs a positive area and length, got ", area,
+          " and ", length);
+  return {young * area / length, shear * area / length};
 }
 
 /// Eqs. 24–26. D_ij shrinks with the overlap; it is kept above a tenth of R_i + R_j so that a

@@ -1,0 +1,841 @@
+#pragma once
+/// \file
+/// `bpcm::model<Config>`: blocks and particles together, composed at compile time from one
+/// policy per role (DESIGN.md). The configuration names the dimension, the element, the block
+/// law, the contact law and the generation strategy; the broad phase (default `pocm`) and the
+/// damping (default `no_damping`) are optional:
+///
+///     struct my_model {
+///       static constexpr int dim = 2;
+///       using element = bpcm::tri3;
+///       using block_law = bpcm::mohr_coulomb_softening;
+///       using contact_law = bpcm::brittle_mohr_coulomb;
+///       using generation = bpcm::single_particle;
+///     };
+///     bpcm::model<my_model> m;
+///
+/// One step (data flows down this list):
+///  1. detect at x^n: particle pairs, particle–block contacts (one per particle and cell, on the
+///     closest feature), block–block contacts by semi-springs (and semi-edges in 3D) between
+///     different bodies and across faces opened by deleted elements; merge the contact history;
+///  2. forces: element stresses and internal forces, gravity, every contact through the contact
+///     law, spread on particles and block nodes so that momentum is conserved;
+///  3. integrate: leap-frog for block nodes and particles (angle or quaternion for rotation);
+///  4. replace: every element whose cohesion or tensile strength has reached zero is deleted and
+///     the generation policy puts particles in its place (couple/replacement.hpp); their first
+///     contacts inherit the element's strength and its stress (Eq. 30).
+/// Every loop runs in a fixed order, so a run is bit-identical when repeated with the same seed.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <random>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "bpcm/block/block_system.hpp"
+#include "bpcm/core/concepts.hpp"
+#include "bpcm/core/config.hpp"
+#include "bpcm/core/error.hpp"
+#include "bpcm/couple/particle_block_force.hpp"
+#include "bpcm/couple/replacement.hpp"
+#include "bpcm/couple/semi_spring.hpp"
+#include "bpcm/detect/candidates.hpp"
+#include "bpcm/detect/particle_block.hpp"
+#include "bpcm/detect/particle_pair.hpp"
+#include "bpcm/detect/pocm.hpp"
+#include "bpcm/law/contact_kinematics.hpp"
+#include "bpcm/law/contact_stiffness.hpp"
+#include "bpcm/particle/particle_store.hpp"
+#include "bpcm/solve/contact_history.hpp"
+#include "bpcm/solve/damping.hpp"
+#include "bpcm/solve/particle_integrator.hpp"
+#include "bpcm/solve/time_step.hpp"
+
+namespace bpcm {
+
+namespace detail {
+template <class C>
+struct broad_phase_of {
+  using type = pocm;
+};
+template <class C>
+requires requires {
+  typename C::broad_phase;
+}
+struct broad_phase_of<C> {
+  using type = typename C::broad_phase;
+};
+template <class C>
+struct damping_of {
+  using type = no_damping;
+};
+template <class C>
+requires requires {
+  typename C::damping;
+}
+struct damping_of<C> {
+  using type = typename C::damping;
+};
+}  // namespace detail
+
+/// Run-time settings of a model (the policies are compile-time).
+struct model_settings {
+  double contact_tolerance = 0.0;    ///< paper Eq. 2
+  double element_safety = 0.5;       ///< fraction of the element Courant limit (THEORY.md §2.3)
+  double contact_safety = 0.2;       ///< fraction of the contact spring limit
+  double semi_spring_indent = 0.05;  ///< η: semi-springs sit at v + η(c − v)
+  double block_penalty = 1.0;        ///< κ in k_n = κ E/h for block–block springs
+  bool lock_rotation = false;        ///< particles translate only
+  bool replacement = true;           ///< delete failed elements and generate particles
+  bool bond_new_contacts = true;     ///< first contacts of generated particles are bonded
+  int retime_interval = 100;         ///< steps between re-estimates of the stable step
+};
+
+/// What one replacement did (for monitors and tests).
+struct replacement_record {
+  double time;
+  index element;
+  index first_particle;
+  index particle_count;
+};
+
+template <class Config>
+class model {
+  static_assert(check_config<Config>());
+
+ public:
+  static constexpr int D = Config::dim;
+  using element_type = typename Config::element;
+  using block_law_type = typename Config::block_law;
+  using contact_law_type = typename Config::contact_law;
+  using generation_type = typename Config::generation;
+  using broad_phase_type = typename detail::broad_phase_of<Config>::type;
+  using damping_type = typename detail::damping_of<Config>::type;
+  using params = typename contact_law_type::params;
+  using state = typename contact_law_type::template state<D>;
+  static_assert(contact_law<contact_law_type, D>,
+                "bpcm: Config::contact_law does not model bpcm::contact_law for Config::dim");
+  static_assert(broad_phase<broad_phase_type, D>,
+                "bpcm: Config::broad_phase does not model bpcm::broad_phase for Config::dim");
+
+  block_system<element_type, block_law_type, damping_type> blocks;
+  particle_store<D> particles;
+  std::vector<vec<D>> particle_x0;     ///< where each particle started (for displacements)
+  std::vector<index> particle_origin;  ///< the element a particle came from, or no_index
+  model_settings settings;
+  typename generation_type::params generation_params{};
+  std::mt19937_64 rng;
+  std::vector<replacement_record> replacements;
+  double time = 0.0;
+  long long step_count = 0;
+
+  explicit model(std::uint64_t seed = 1, damping_type damping = damping_type{})
+      : blocks(damping), rng(seed) {}
+
+  // ---- building the scene ----
+
+  /// Adds a block body from a mesh; `contact_material` indexes the contact parameter table for
+  /// the contacts of this body and of the particles that replace its elements.
+  index add_block(const simplex_mesh<D>& mesh, const block_material<block_law_type>& material,
+                  int contact_material) {
+    require(contact_material >= 0, "add_block: contact material id must be >= 0, got ",
+            contact_material);
+    const index body = blocks.add_body(mesh, material);
+    body_material_.push_back(contact_material);
+    topology_changed_ = true;
+    return body;
+  }
+
+  /// Fixes every node of `body` (a rigid bed or boundary).
+  void fix_body(index body) {
+    const auto& b = blocks.bodies.at(body);
+    for (index n = b.first_node; n < b.first_node + b.node_count; ++n) blocks.nodes.prescribe(n);
+  }
+
+  index add_particle(const vec<D>& centre, double radius, double density, int contact_material) {
+    const index i = particles.add(centre, radius, density, contact_material);
+    particle_x0.push_back(centre);
+    particle_origin.push_back(no_index);
+    return i;
+  }
+
+  /// Contact parameters between contact materials a and b (symmetric).
+  void set_contact(int a, int b, const params& p) {
+    require(a >= 0 && b >= 0, "contact material ids must be >= 0, got ", a, " and ", b);
+    const int n = std::max({a + 1, b + 1, materials_});
+    if (n > materials_) {
+      std::vector<params> table(static_cast<std::size_t>(n * n));
+      std::vector<char> set(static_cast<std::size_t>(n * n), 0);
+      for (int i = 0; i < materials_; ++i)
+        for (int j = 0; j < materials_; ++j) {
+          table[i * n + j] = table_[i * materials_ + j];
+          set[i * n + j] = set_[i * materials_ + j];
+        }
+      table_.swap(table);
+      set_.swap(set);
+      materials_ = n;
+    }
+    table_[a * n + b] = table_[b * n + a] = p;
+    set_[a * n + b] = set_[b * n + a] = 1;
+  }
+
+  const params& contact_params(int a, int b) const {
+    require(a < materials_ && b < materials_ && set_[a * materials_ + b],
+            "no contact parameters between contact materials ", a, " and ", b,
+            " (call set_contact first)");
+    return table_[a * materials_ + b];
+  }
+
+  /// Bonds particles a and b with the strengths of their contact parameters.
+  void bond(index a, index b) requires bonding_contact_law<contact_law_type, D> {
+    require(a >= 0 && b >= 0 && a < particles.size() && b < particles.size() && a != b,
+            "bond: bad particle pair (", a, ", ", b, ") for ", particles.size(), " particles");
+    if (a > b) std::swap(a, b);
+    const params& p = contact_params(particles.material[a], particles.material[b]);
+    particle_history_.insert({a, b, contact_kind::particle_particle},
+                             contact_law_type::template bonded_state<D>(p));
+  }
+
+  void set_gravity(const vec<D>& g) {
+    require(g.allFinite(), "gravity must be finite, got (", g.transpose(), ")");
+    gravity_ = g;
+    blocks.gravity = g;
+  }
+  const vec<D>& gravity() const { return gravity_; }
+
+  // ---- time step ----
+
+  /// The stable step: element_safety × the element Courant limit, and contact_safety × the
+  /// spring limit of every contact (particles and block nodes, THEORY.md §2.3).
+  double stable_time_step() {
+    detect();
+    double dt = std::numeric_limits<double>::infinity();
+    if (blocks.elements.size() > 0) dt = settings.element_safety * blocks.critical_time_step();
+    dt = std::min(dt, settings.contact_safety * contact_time_step());
+    require(std::isfinite(dt) && dt > 0.0,
+            "no stable time step: the model has no live element and no particle with contact "
+            "parameters (add blocks or call set_contact)");
+    return dt;
+  }
+
+  /// Uses stable_time_step(), re-estimated every `retime_interval` steps and after each
+  /// replacement.
+  void use_stable_time_step() {
+    auto_step_ = true;
+    dt_ = stable_time_step();
+  }
+
+  /// A user time step; one above the stable estimate is rejected unless `force`.
+  void set_time_step(double dt, bool force = false) {
+    require(std::isfinite(dt) && dt > 0.0, "time step must be positive, got ", dt);
+    if (!force) {
+      detect();
+      double crit = contact_time_step();
+      if (blocks.elements.size() > 0) crit = std::min(crit, blocks.critical_time_step());
+      require(dt <= crit, "time step ", dt, " s exceeds the stable limit ", crit,
+              " s (element Courant and contact springs, THEORY.md §2.3); use a smaller step "
+              "or force it");
+    }
+    auto_step_ = false;
+    dt_ = dt;
+  }
+  double time_step() const { return dt_; }
+
+  // ---- stepping ----
+
+  void step() { step_with(blocks.damping); }
+
+  /// One step with another damping policy for nodes and particles (e.g. local damping while a
+  /// scene settles under gravity).
+  template <damping_policy Damp>
+  void step_with(const Damp& damp) {
+    if (dt_ <= 0.0) use_stable_time_step();
+    if (auto_step_ && settings.retime_interval > 0 && step_count > 0 &&
+        step_count % settings.retime_interval == 0)
+      dt_ = stable_time_step();
+    detect();
+    // 2. forces
+    blocks.clear_forces();
+    particles.clear_forces();
+    blocks.add_internal_forces(dt_);
+    blocks.add_gravity();
+    for (index i = 0; i < particles.size(); ++i)
+      if (!particles.fixed[i]) particles.f[i] += particles.m[i] * gravity_;
+    particle_contact_forces(damp);
+    block_contact_forces(damp);
+    // 3. integrate (the first step from rest is a half kick, so s = at²/2 exactly)
+    leapfrog_nodes(blocks.nodes, damp, dt_, kick_);
+    leapfrog_particles<D>(particles, dt_, damp, settings.lock_rotation, kick_);
+    kick_ = 1.0;
+    time += dt_;
+    blocks.time = time;
+    ++step_count;
+    // 4. replace
+    if (settings.replacement && replace_failed_elements() > 0 && auto_step_)
+      dt_ = stable_time_step();
+  }
+
+  /// Lets the scene settle into its contacts before the clock starts: `duration` seconds of
+  /// steps with local damping α (THEORY.md §2.2), then every free velocity is set to zero. The
+  /// contact forces and stresses built up are kept; `time` is not advanced. A body "placed at
+  /// rest" is loaded this way without the bouncing that a sudden gravity load starts.
+  void settle(double duration, double alpha = 0.8) {
+    require(duration >= 0.0, "settle duration must be >= 0, got ", duration);
+    if (dt_ <= 0.0) use_stable_time_step();
+    const double t0 = time;
+    const long long s0 = step_count;
+    const local_damping damping(alpha);
+    const auto steps = static_cast<long long>(std::ceil(duration / dt_));
+    for (long long s = 0; s < steps; ++s) step_with(damping);
+    time = t0;
+    blocks.time = t0;
+    step_count = s0;
+    for (index i = 0; i < blocks.nodes.size(); ++i)
+      for (int k = 0; k < D; ++k)
+        if (!blocks.nodes.is_fixed(i, k)) blocks.nodes.v[i][k] = 0.0;
+    for (index i = 0; i < particles.size(); ++i) {
+      if (particles.fixed[i]) continue;
+      particles.v[i].setZero();
+      particles.w[i] = dimension<D>::zero_angular();
+    }
+    kick_ = 0.5;
+  }
+
+  /// Steps until `t_end`; after every step each observer is called as `obs(*this)`.
+  template <class... Observers>
+  void run_until(double t_end, Observers&&... observers) {
+    if (dt_ <= 0.0) use_stable_time_step();
+    while (time < t_end - 0.5 * dt_) {
+      step();
+      (observers(*this), ...);
+    }
+  }
+
+  // ---- replacement ----
+
+  /// Deletes every live element whose cohesion or tensile strength has reached zero and
+  /// generates its particles; returns how many elements were replaced.
+  index replace_failed_elements() {
+    index count = 0;
+    for (index e = 0; e < blocks.elements.size(); ++e) {
+      if (!blocks.elements.alive[e]) continue;
+      if (blocks.cohesion(e) > 0.0 && blocks.tensile_strength(e) > 0.0) continue;
+      replace(e);
+      ++count;
+    }
+    return count;
+  }
+
+  /// Replaces element e by particles now (whatever its strength).
+  void replace(index e) {
+    require(e >= 0 && e < blocks.elements.size() && blocks.elements.alive[e], "replace: element ",
+            e, " is not a live element");
+    count_live_incidence();
+    element_snapshot<D> snap;
+    snap.element = e;
+    const auto& conn = blocks.elements.nodes[e];
+    for (int k = 0; k <= D; ++k) {
+      snap.x[k] = blocks.nodes.x[conn[k]];
+      snap.v[k] = blocks.nodes.v[conn[k]];
+    }
+    const auto& material = blocks.material_of(e);
+    const double volume = element_type::signed_measure(blocks.coordinates(e));
+    // The element's lumped mass is ρ V0 / (D + 1) on each node (mass does not change with
+    // deformation), so the same amount leaves them.
+    snap.mass = material.density * blocks.elements.volume0[e];
+    snap.stress = blocks.elements.stress[e];
+    require(volume > 0.0, "replace: element ", e, " is inverted (signed measure ", volume, ")");
+    spawned_.clear();
+    generation_type::generate(generation_params, snap, rng, spawned_);
+    const int cmat = body_material_[blocks.elements.body[e]];
+    const index first = particles.size();
+    for (const auto& s : spawned_) {
+      const index i = particles.add(s.x, s.radius, material.density, cmat);
+      particles.m[i] = s.mass;  // Eq. 23: exact shares of the element's mass
+      particles.inertia[i] = dimension<D>::inertia_factor * s.mass * s.radius * s.radius;
+      particles.v[i] = s.v;
+      particles.w[i] = s.omega;
+      particle_x0.push_back(s.x);
+      particle_origin.push_back(e);
+      pending_stress_.push_back({i, s.stress});
+    }
+    const double share = snap.mass / (D + 1);
+    blocks.elements.alive[e] = 0;
+    for (index n : conn) {
+      blocks.nodes.m[n] -= share;
+      if (--live_incidence_[n] == 0) {
+        // A node with no live element left leaves the integration.
+        blocks.nodes.m[n] = 0.0;
+        blocks.nodes.prescribe(n, vec<D>::Zero());
+      }
+    }
+    replacements.push_back({time, e, first, static_cast<index>(spawned_.size())});
+    topology_changed_ = true;
+  }
+
+  // ---- observation ----
+
+  /// Contacts of the last detection.
+  struct particle_contact {
+    contact_key key;
+    vec<D> normal;  ///< body 1 → body 2 (block → particle; particle a → particle b)
+    vec<D> point;
+    double overlap;
+    std::array<index, 3> nodes{no_index, no_index, no_index};
+    std::array<double, 3> weights{0.0, 0.0, 0.0};
+    int node_count = 0;
+  };
+  const std::vector<particle_contact>& particle_contacts() const { return contacts_; }
+  const std::vector<contact_force<D>>& particle_contact_forces_of_step() const { return forces_; }
+  const contact_history<state>& particle_history() const { return particle_history_; }
+  const std::vector<block_contact<D>>& block_contacts() const { return block_contacts_; }
+  const std::vector<facet<D>>& facets() const { return facets_; }
+
+  double total_mass() const {
+    double m = 0.0;
+    for (double mi : blocks.nodes.m) m += mi;
+    for (double mi : particles.m) m += mi;
+    return m;
+  }
+  /// Momentum of the free degrees of freedom (block nodes and particles).
+  vec<D> momentum() const {
+    vec<D> p = vec<D>::Zero();
+    for (index i = 0; i < blocks.nodes.size(); ++i) p += blocks.nodes.m[i] * blocks.nodes.v[i];
+    for (index i = 0; i < particles.size(); ++i) p += particles.m[i] * particles.v[i];
+    return p;
+  }
+  double kinetic_energy() const {
+    double e = particles.kinetic_energy();
+    for (index i = 0; i < blocks.nodes.size(); ++i)
+      e += 0.5 * blocks.nodes.m[i] * blocks.nodes.v[i].squaredNorm();
+    return e;
+  }
+  index live_elements() const {
+    index n = 0;
+    for (auto a : blocks.elements.alive) n += a ? 1 : 0;
+    return n;
+  }
+
+ private:
+  // ---- detection ----
+
+  void refresh_topology() {
+    const index ne = blocks.elements.size();
+    std::vector<std::array<index, D + 1>> cells(static_cast<std::size_t>(ne));
+    std::vector<char> alive(static_cast<std::size_t>(ne));
+    cell_body_.resize(static_cast<std::size_t>(ne));
+    for (index e = 0; e < ne; ++e) {
+      cells[e] = blocks.elements.nodes[e];
+      alive[e] = blocks.elements.alive[e] ? 1 : 0;
+      cell_body_[e] = static_cast<int>(blocks.elements.body[e]);
+    }
+    facets_ = free_facets<D>(blocks.nodes.x, cells, &alive);
+    facet_local_.resize(facets_.size());
+    for (std::size_t f = 0; f < facets_.size(); ++f) {
+      const auto& conn = cells[facets_[f].cell];
+      for (int k = 0; k <= D; ++k)
+        if (std::find(facets_[f].nodes.begin(), facets_[f].nodes.end(), conn[k]) ==
+            facets_[f].nodes.end())
+          facet_local_[f] = k;
+    }
+    springs_ = make_semi_springs<D>(blocks.nodes.x, facets_, settings.semi_spring_indent);
+    count_live_incidence();
+    topology_changed_ = false;
+  }
+
+  /// How many live elements use each node (a node that drops to none leaves the integration).
+  void count_live_incidence() {
+    if (live_incidence_.size() == static_cast<std::size_t>(blocks.nodes.size())) return;
+    live_incidence_.assign(static_cast<std::size_t>(blocks.nodes.size()), 0);
+    for (index e = 0; e < blocks.elements.size(); ++e)
+      if (blocks.elements.alive[e])
+        for (index n : blocks.elements.nodes[e]) ++live_incidence_[n];
+  }
+
+  /// A stable id of facet f: (cell, local facet).
+  index facet_id(std::size_t f) const {
+    return facets_[f].cell * (D + 1) + static_cast<index>(facet_local_[f]);
+  }
+
+  void detect() {
+    if (topology_changed_) refresh_topology();
+    const double tol = settings.contact_tolerance;
+    facet_boxes<D>(blocks.nodes.x, facets_, boxes_);
+    broad_.find(span_of<vec<D>>(particles.x), span_of<double>(particles.r),
+                span_of<aabb<D>>(boxes_), tol, candidates_);
+    particle_pair_contacts<D>(particles.x, particles.r, candidates_.particle_particle, tol, pairs_);
+    particle_block_contacts<D>(particles.x, particles.r, blocks.nodes.x, facets_,
+                               candidates_.particle_facet, tol, block_hits_);
+    contacts_.clear();
+    for (const auto& pc : pairs_)
+      contacts_.push_back({{pc.a, pc.b, contact_kind::particle_particle},
+                           pc.hit.normal,
+                           pc.hit.point,
+                           -pc.hit.gap});
+    if constexpr (bonding_contact_law<contact_law_type, D>) add_intact_bonds();
+    for (const auto& bc : block_hits_) {
+      particle_contact c{{bc.particle, bc.cell, contact_kind::particle_block},
+                         bc.hit.normal,
+                         bc.hit.point,
+                         -bc.hit.gap};
+      c.nodes = bc.nodes;
+      c.weights = bc.hit.weights;
+      c.node_count = bc.hit.node_count;
+      contacts_.push_back(c);
+    }
+    std::sort(contacts_.begin(), contacts_.end(),
+              [](const particle_contact& x, const particle_contact& y) { return x.key < y.key; });
+    keys_.clear();
+    for (const auto& c : contacts_) keys_.push_back(c.key);
+    particle_history_.merge(keys_);
+    if (!pending_stress_.empty()) initialise_generated_contacts();
+    detect_blocks();
+  }
+
+  /// Bonded pairs that geometry no longer finds (apart but still held).
+  void add_intact_bonds() {
+    const std::size_t detected = contacts_.size();
+    const auto keys = particle_history_.keys();
+    for (std::size_t h = 0; h < keys.size(); ++h) {
+      const contact_key& key = keys[h];
+      if (key.kind != contact_kind::particle_particle) continue;
+      if (!contact_law_type::template intact<D>(particle_history_.state(static_cast<index>(h))))
+        continue;
+      const auto end = contacts_.begin() + static_cast<std::ptrdiff_t>(detected);
+      const auto it = std::lower_bound(
+          contacts_.begin(), end, key,
+          [](const particle_contact& c, const contact_key& k) { return c.key < k; });
+      if (it != end && it->key == key) continue;
+      const vec<D> d = particles.x[key.b] - particles.x[key.a];
+      const double dist = d.norm();
+      require(dist > 0.0, "bonded particles ", key.a, " and ", key.b, " have coincident centres");
+      const vec<D> n = d / dist;
+      const double gap = dist - particles.r[key.a] - particles.r[key.b];
+      contacts_.push_back(
+          {key, n, (particles.x[key.a] + (particles.r[key.a] + 0.5 * gap) * n).eval(), -gap});
+    }
+  }
+
+  /// The first contacts of particles generated by the last replacements: bonded with the
+  /// element's strength (if the law bonds and settings.bond_new_contacts), and loaded with the
+  /// element's stress, F = A_c σ n (Eq. 30), so the released stress is not lost in one step.
+  void initialise_generated_contacts() {
+    std::sort(pending_stress_.begin(), pending_stress_.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    auto stress_of = [&](index p) -> const voigt* {
+      const auto it = std::lower_bound(pending_stress_.begin(), pending_stress_.end(), p,
+                                       [](const auto& s, index q) { return s.first < q; });
+      return it != pending_stress_.end() && it->first == p ? &it->second : nullptr;
+    };
+    for (std::size_t i = 0; i < contacts_.size(); ++i) {
+      const particle_contact& c = contacts_[i];
+      const voigt* sa = stress_of(c.key.a);
+      const voigt* sb =
+          c.key.kind == contact_kind::particle_particle ? stress_of(c.key.b) : nullptr;
+      if (!sa && !sb) continue;
+      const voigt& sigma = sa ? *sa : *sb;
+      const params& p = params_of(c);
+      state& s = particle_history_.state(static_cast<index>(i));
+      if constexpr (bonding_contact_law<contact_law_type, D>)
+        if (settings.bond_new_contacts) s = contact_law_type::template bonded_state<D>(p);
+      if constexpr (requires { contact_law_type::template preload<D>(s, 0.0, vec<D>()); }) {
+        const contact_kinematics<D> k = kinematics(c, 0.0);
+        const double area = equivalent_area<D>(k);
+        // Force on body 2 across the contact plane of normal n (body 1 → body 2): −A σ n.
+        const vec<D> t = -area * traction<D>(sigma, c.normal);
+        const double fn = t.dot(c.normal);  // positive in compression
+        contact_law_type::template preload<D>(s, fn, (t - fn * c.normal).eval());
+      }
+    }
+    pending_stress_.clear();
+  }
+
+  void detect_blocks() {
+    block_contacts_.clear();
+    if (facets_.empty()) return;
+    // Semi-spring points as spheres in the same broad phase as the particles. Their radius is
+    // half the facet size: it only widens the candidate set (the geometry below decides), and it
+    // keeps a cell-mapping grid at the scale of the facets.
+    spring_x_.resize(springs_.size());
+    spring_r_.resize(springs_.size());
+    for (std::size_t s = 0; s < springs_.size(); ++s) {
+      const facet<D>& f = facets_[springs_[s].facet];
+      spring_x_[s] = facet_point<D>(blocks.nodes.x, f, springs_[s].weights);
+      spring_r_[s] = 0.5 * std::pow(springs_[s].area * D, 1.0 / std::max(D - 1, 1));
+    }
+    const double reach = std::max(settings.contact_tolerance, 0.0);
+    spring_broad_.find(span_of<vec<D>>(spring_x_), span_of<double>(spring_r_),
+                       span_of<aabb<D>>(boxes_), reach, spring_candidates_);
+    semi_spring_contacts<D>(blocks.nodes.x, facets_, cell_body_, springs_,
+                            spring_candidates_.particle_facet, settings.contact_tolerance,
+                            std::numeric_limits<double>::infinity(), block_contacts_);
+    if constexpr (D == 3) {
+      facet_pairs_.clear();
+      for (const auto& [s, f] : spring_candidates_.particle_facet)
+        facet_pairs_.emplace_back(springs_[s].facet, f);
+      std::sort(facet_pairs_.begin(), facet_pairs_.end());
+      facet_pairs_.erase(std::unique(facet_pairs_.begin(), facet_pairs_.end()), facet_pairs_.end());
+      semi_edge_contacts(blocks.nodes.x, facets_, cell_body_, facet_pairs_,
+                         settings.semi_spring_indent, settings.contact_tolerance,
+                         std::numeric_limits<double>::infinity(), block_contacts_);
+    }
+    // Drop contacts deeper than half the mother facet size (a spring that crossed to the far
+    // side of a thin son body) and key the rest.
+    block_keys_.clear();
+    std::vector<std::pair<contact_key, std::size_t>> order;
+    for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
+      const auto& c = block_contacts_[i];
+      if (-c.hit.gap > 0.5 * son_altitude(static_cast<std::size_t>(c.son_facet))) continue;
+      const index mother = facet_id(static_cast<std::size_t>(c.mother_facet));
+      const index son = facet_id(static_cast<std::size_t>(c.son_facet));
+      index a;
+      contact_kind kind;
+      if (c.spring != no_index) {
+        a = mother * D + (c.spring - springs_first(c.mother_facet));
+        kind = contact_kind::block_block;
+      } else {
+        a = mother;
+        kind = contact_kind::block_edge;
+      }
+      order.push_back({{a, son, kind}, i});
+    }
+    std::sort(order.begin(), order.end());
+    // Several semi-edges of one facet pair share a key: keep the deepest.
+    std::vector<block_contact<D>> sorted;
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      if (!block_keys_.empty() && block_keys_.back() == order[i].first) {
+        if (block_contacts_[order[i].second].hit.gap < sorted.back().hit.gap)
+          sorted.back() = block_contacts_[order[i].second];
+        continue;
+      }
+      block_keys_.push_back(order[i].first);
+      sorted.push_back(block_contacts_[order[i].second]);
+    }
+    block_contacts_.swap(sorted);
+    block_history_.merge(block_keys_);
+  }
+
+  /// Height of the son cell over its facet f: the distance from the cell's opposite node to the
+  /// facet plane.
+  double son_altitude(std::size_t f) const {
+    const facet<D>& fc = facets_[f];
+    const vec<D>& opposite = blocks.nodes.x[blocks.elements.nodes[fc.cell][facet_local_[f]]];
+    return std::abs(
+        (opposite - blocks.nodes.x[fc.nodes[0]]).dot(facet_normal<D>(blocks.nodes.x, fc)));
+  }
+
+  /// Semi-springs are made facet by facet, D per facet.
+  index springs_first(index facet) const { return facet * D; }
+
+  // ---- forces ----
+
+  const params& params_of(const particle_contact& c) const {
+    if (c.key.kind == contact_kind::particle_block)
+      return contact_params(particles.material[c.key.a],
+                            body_material_[blocks.elements.body[c.key.b]]);
+    return contact_params(particles.material[c.key.a], particles.material[c.key.b]);
+  }
+
+  contact_kinematics<D> kinematics(const particle_contact& c, double dt) const {
+    contact_kinematics<D> k;
+    k.kind = c.key.kind;
+    k.normal = c.normal;
+    k.overlap = c.overlap;
+    k.dt = dt;
+    if (c.key.kind == contact_kind::particle_block) {
+      const index p = c.key.a;
+      vec<D> v1 = vec<D>::Zero();
+      double m1 = 0.0;
+      for (int j = 0; j < c.node_count; ++j) {
+        v1 += c.weights[j] * blocks.nodes.v[c.nodes[j]];
+        m1 += c.weights[j] * blocks.nodes.m[c.nodes[j]];
+      }
+      const vec<D> v2 =
+          particles.v[p] + dimension<D>::spin_velocity(particles.w[p], c.point - particles.x[p]);
+      k.du = (v2 - v1) * dt;
+      k.radius_2 = particles.r[p];
+      const double mp = particles.m[p];
+      k.reduced_mass = m1 > 0.0 ? mp * m1 / (mp + m1) : mp;
+    } else {
+      const index a = c.key.a, b = c.key.b;
+      const vec<D> va =
+          particles.v[a] + dimension<D>::spin_velocity(particles.w[a], c.point - particles.x[a]);
+      const vec<D> vb =
+          particles.v[b] + dimension<D>::spin_velocity(particles.w[b], c.point - particles.x[b]);
+      k.du = (vb - va) * dt;
+      k.radius_1 = particles.r[a];
+      k.radius_2 = particles.r[b];
+      const double ma = particles.m[a], mb = particles.m[b];
+      k.reduced_mass = ma * mb / (ma + mb);
+    }
+    return k;
+  }
+
+  template <class Damp>
+  void particle_contact_forces(const Damp& damp) {
+    forces_.resize(contacts_.size());
+    for (std::size_t i = 0; i < contacts_.size(); ++i) {
+      const particle_contact& c = contacts_[i];
+      const params& p = params_of(c);
+      contact_kinematics<D> k = kinematics(c, dt_);
+      if constexpr (contact_damping_policy<Damp>)
+        k.normal_dashpot = damp.normal_dashpot(contact_law_type::template stiffness<D>(p, k).normal,
+                                               k.reduced_mass, dt_);
+      forces_[i] =
+          contact_law_type::template force<D>(p, particle_history_.state(static_cast<index>(i)), k);
+      if (c.key.kind == contact_kind::particle_block) {
+        apply_particle_block_force<D>(particles, c.key.a, blocks.nodes, c.nodes, c.weights,
+                                      c.node_count, c.point, forces_[i].force);
+      } else {
+        apply_particle_pair_force<D>(particles, c.key.a, c.key.b, c.point, forces_[i].force);
+      }
+    }
+  }
+
+  /// Kinematics of a block–block contact: body 1 is the son (target) facet, body 2 the mother's
+  /// semi-spring or semi-edge; the spring has the tributary area A_s and the length h/κ, with h
+  /// the mother facet's size (its length in 2D, the square root of its area in 3D).
+  contact_kinematics<D> block_kinematics(const block_contact<D>& c, double dt) const {
+    const facet<D>& mother = facets_[c.mother_facet];
+    const facet<D>& son = facets_[c.son_facet];
+    vec<D> vm = vec<D>::Zero(), vs = vec<D>::Zero();
+    double mm = 0.0, ms = 0.0;
+    for (int k = 0; k < D; ++k) {
+      vm += c.hit.mother_weights[k] * blocks.nodes.v[mother.nodes[k]];
+      vs += c.hit.target_weights[k] * blocks.nodes.v[son.nodes[k]];
+      mm += c.hit.mother_weights[k] * blocks.nodes.m[mother.nodes[k]];
+      ms += c.hit.target_weights[k] * blocks.nodes.m[son.nodes[k]];
+    }
+    contact_kinematics<D> k;
+    k.kind = contact_kind::block_block;
+    k.normal = c.hit.normal;
+    k.overlap = -c.hit.gap;
+    k.du = (vm - vs) * dt;
+    k.dt = dt;
+    const double h = D == 2 ? facet_measure<D>(blocks.nodes.x, mother)
+                            : std::sqrt(facet_measure<D>(blocks.nodes.x, mother));
+    k.area = c.area;
+    k.spring_length = h / settings.block_penalty;
+    k.reduced_mass = (mm > 0.0 && ms > 0.0) ? mm * ms / (mm + ms) : std::max(mm, ms);
+    return k;
+  }
+
+  template <class Damp>
+  void block_contact_forces(const Damp& damp) {
+    for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
+      const block_contact<D>& c = block_contacts_[i];
+      const facet<D>& mother = facets_[c.mother_facet];
+      const facet<D>& son = facets_[c.son_facet];
+      const params& p = contact_params(body_material_[blocks.elements.body[mother.cell]],
+                                       body_material_[blocks.elements.body[son.cell]]);
+      contact_kinematics<D> k = block_kinematics(c, dt_);
+      if constexpr (contact_damping_policy<Damp>)
+        k.normal_dashpot = damp.normal_dashpot(contact_law_type::template stiffness<D>(p, k).normal,
+                                               k.reduced_mass, dt_);
+      const contact_force<D> f =
+          contact_law_type::template force<D>(p, block_history_.state(static_cast<index>(i)), k);
+      for (int j = 0; j < D; ++j) {
+        blocks.nodes.f[mother.nodes[j]] += c.hit.mother_weights[j] * f.force;
+        blocks.nodes.f[son.nodes[j]] -= c.hit.target_weights[j] * f.force;
+      }
+    }
+  }
+
+  /// Spring limit 2/√(max λ) over particles and block nodes (solve/time_step.hpp), with one
+  /// possible contact per particle against a block and an equal particle.
+  double contact_time_step() {
+    const double inf = std::numeric_limits<double>::infinity();
+    const double lever = settings.lock_rotation ? 0.0 : 1.0 / dimension<D>::inertia_factor;
+    stable_step_bound bound(static_cast<std::size_t>(particles.size()));
+    std::vector<double> node_lambda(static_cast<std::size_t>(blocks.nodes.size()), 0.0);
+    auto node_spring = [&](index n, double w, double k) {
+      if (blocks.nodes.m[n] > 0.0 && !blocks.nodes.fully_fixed(n))
+        node_lambda[n] += w * k / blocks.nodes.m[n];
+    };
+    for (const auto& c : contacts_) {
+      const contact_stiffness s =
+          contact_law_type::template stiffness<D>(params_of(c), kinematics(c, 0.0));
+      const double k = s.normal + s.tangential;
+      if (c.key.kind == contact_kind::particle_block) {
+        if (!particles.fixed[c.key.a]) {
+          bound.add(c.key.a, particles.m[c.key.a], inf, s.normal);
+          bound.add(c.key.a, particles.m[c.key.a], inf, s.tangential, lever);
+        }
+        for (int j = 0; j < c.node_count; ++j) node_spring(c.nodes[j], 2.0 * c.weights[j], k);
+      } else {
+        for (auto [i, j] : {std::pair{c.key.a, c.key.b}, std::pair{c.key.b, c.key.a}}) {
+          if (particles.fixed[i]) continue;
+          bound.add(i, particles.m[i], particles.fixed[j] ? inf : particles.m[j], s.normal);
+          bound.add(i, particles.m[i], particles.fixed[j] ? inf : particles.m[j], s.tangential,
+                    lever);
+        }
+      }
+    }
+    for (index i = 0; i < particles.size(); ++i) {
+      if (particles.fixed[i]) continue;
+      const int mi = particles.material[i];
+      for (int other = 0; other < materials_; ++other) {
+        if (mi >= materials_ || !set_[mi * materials_ + other]) continue;
+        contact_kinematics<D> k;
+        k.kind = contact_kind::particle_particle;
+        k.radius_1 = k.radius_2 = particles.r[i];
+        const contact_stiffness s =
+            contact_law_type::template stiffness<D>(table_[mi * materials_ + other], k);
+        bound.at_least(i, particles.m[i], 2.0 * (s.normal + (1.0 + lever) * s.tangential));
+      }
+    }
+    for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
+      const auto& c = block_contacts_[i];
+      const facet<D>& mother = facets_[c.mother_facet];
+      const facet<D>& son = facets_[c.son_facet];
+      const params& p = contact_params(body_material_[blocks.elements.body[mother.cell]],
+                                       body_material_[blocks.elements.body[son.cell]]);
+      const contact_stiffness s =
+          contact_law_type::template stiffness<D>(p, block_kinematics(c, 0.0));
+      const double k = s.normal + s.tangential;
+      for (int j = 0; j < D; ++j) {
+        node_spring(mother.nodes[j], 2.0 * c.hit.mother_weights[j], k);
+        node_spring(son.nodes[j], 2.0 * c.hit.target_weights[j], k);
+      }
+    }
+    double lambda = 0.0;
+    for (double l : node_lambda) lambda = std::max(lambda, l);
+    const double nodes_dt = lambda > 0.0 ? 2.0 / std::sqrt(lambda) : inf;
+    return std::min(bound.critical(), nodes_dt);
+  }
+
+  vec<D> gravity_ = vec<D>::Zero();
+  double dt_ = 0.0;
+  double kick_ = 0.5;  // the first step starts from rest: v^{½} = v^0 + ½Δt a^0
+  bool auto_step_ = true;
+  bool topology_changed_ = true;
+  int materials_ = 0;
+  std::vector<params> table_;
+  std::vector<char> set_;
+  std::vector<int> body_material_;
+  std::vector<int> cell_body_;
+  std::vector<int> live_incidence_;
+  std::vector<facet<D>> facets_;
+  std::vector<int> facet_local_;
+  std::vector<aabb<D>> boxes_;
+  broad_phase_type broad_, spring_broad_;
+  candidate_pairs<D> candidates_, spring_candidates_;
+  std::vector<particle_pair_contact<D>> pairs_;
+  std::vector<particle_block_contact<D>> block_hits_;
+  std::vector<particle_contact> contacts_;
+  std::vector<contact_key> keys_, block_keys_;
+  std::vector<contact_force<D>> forces_;
+  contact_history<state> particle_history_, block_history_;
+  std::vector<semi_spring<D>> springs_;
+  std::vector<vec<D>> spring_x_;
+  std::vector<double> spring_r_;
+  std::vector<std::pair<index, index>> facet_pairs_;
+  std::vector<block_contact<D>> block_contacts_;
+  std::vector<spawned_particle<D>> spawned_;
+  std::vector<std::pair<index, voigt>> pending_stress_;
+};
+
+}  // namespace bpcm

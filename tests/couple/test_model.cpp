@@ -1,0 +1,155 @@
+#include <doctest/doctest.h>
+
+#include <bpcm/block.hpp>
+#include <bpcm/law.hpp>
+#include <bpcm/mesh/structured.hpp>
+#include <bpcm/solve/model.hpp>
+#include <numbers>
+
+using namespace bpcm;
+
+namespace {
+struct soft_2d {
+  static constexpr int dim = 2;
+  using element = tri3;
+  using block_law = mohr_coulomb_softening;
+  using contact_law = brittle_mohr_coulomb;
+  using generation = single_particle;
+};
+struct cluster_3d {
+  static constexpr int dim = 3;
+  using element = tet4;
+  using block_law = mohr_coulomb_softening;
+  using contact_law = brittle_mohr_coulomb;
+  using generation = random_cluster;
+};
+
+struct elastic_2d {
+  static constexpr int dim = 2;
+  using element = tri3;
+  using block_law = linear_elastic;
+  using contact_law = brittle_mohr_coulomb;
+  using generation = single_particle;
+};
+
+template <int D>
+block_material<mohr_coulomb_softening> rock() {
+  mohr_coulomb_softening::properties p;
+  p.elastic = elastic_moduli::from_young_poisson(1e9, 0.25);
+  p.cohesion = 1e6;
+  p.tension = 1e6;
+  p.friction_deg = 30;
+  return {2500.0, mohr_coulomb_softening::params(p)};
+}
+
+contact_material rock_contacts() {
+  contact_material c;
+  c.young = 1e9;
+  c.poisson = 0.25;
+  c.friction_deg = 30;
+  c.tensile = 1e6;
+  c.cohesion = 1e6;
+  return c;
+}
+
+template <class Model>
+angular<Model::D> angular_momentum(const Model& m) {
+  constexpr int D = Model::D;
+  angular<D> l = dimension<D>::zero_angular();
+  for (bpcm::index i = 0; i < m.blocks.nodes.size(); ++i)
+    l += m.blocks.nodes.m[i] * dimension<D>::torque(m.blocks.nodes.x[i], m.blocks.nodes.v[i]);
+  for (bpcm::index i = 0; i < m.particles.size(); ++i)
+    l += m.particles.m[i] * dimension<D>::torque(m.particles.x[i], m.particles.v[i]) +
+         m.particles.inertia[i] * m.particles.w[i];
+  return l;
+}
+
+template <class Model>
+void spin_and_stretch(Model& m) {
+  constexpr int D = Model::D;
+  for (bpcm::index i = 0; i < m.blocks.nodes.size(); ++i) {
+    vec<D> v = vec<D>::Zero();
+    const vec<D>& x = m.blocks.nodes.x[i];
+    v[0] = 0.3 - 0.7 * x[1] + 0.2 * x[0];
+    v[1] = 0.1 + 0.9 * x[0] + 0.05 * x[1];
+    m.blocks.nodes.v[i] = v;
+  }
+}
+}  // namespace
+
+TEST_CASE("single-particle replacement conserves mass, momentum and angular momentum") {
+  model<soft_2d> m;
+  const bpcm::index body =
+      m.add_block(structured_rectangle(vec<2>(0, 0), vec<2>(1, 1), 4, 4), rock<2>(), 0);
+  CHECK(body == 0);
+  m.set_contact(0, 0, brittle_mohr_coulomb::from(rock_contacts()));
+  spin_and_stretch(m);
+  const double mass = m.total_mass();
+  const vec<2> p = m.momentum();
+  const double l = angular_momentum(m);
+  for (bpcm::index e : {5, 6, 17}) m.replace(e);
+  CHECK(m.particles.size() == 3);
+  CHECK(m.live_elements() == 29);
+  CHECK(m.total_mass() == doctest::Approx(mass).epsilon(1e-14));
+  CHECK((m.momentum() - p).norm() < 1e-13 * mass);
+  CHECK(std::abs(angular_momentum(m) - l) < 1e-13 * mass);
+  CHECK(m.particle_origin[1] == 6);
+  CHECK(m.replacements.size() == 3);
+  CHECK_THROWS_WITH(m.replace(5), doctest::Contains("element 5 is not a live element"));
+}
+
+TEST_CASE("cluster replacement in 3D keeps mass and momentum; a node left alone leaves") {
+  model<cluster_3d> m(42);
+  m.add_block(structured_box(vec<3>(0, 0, 0), vec<3>(1, 1, 1), 1, 1, 1), rock<3>(), 0);
+  m.set_contact(0, 0, brittle_mohr_coulomb::from(rock_contacts()));
+  m.generation_params.count = 20;
+  spin_and_stretch(m);
+  const double mass = m.total_mass();
+  const vec<3> p = m.momentum();
+  for (bpcm::index e = 0; e < 6; ++e) m.replace(e);
+  CHECK(m.particles.size() == 120);
+  CHECK(m.live_elements() == 0);
+  CHECK(m.total_mass() == doctest::Approx(mass).epsilon(1e-13));
+  CHECK((m.momentum() - p).norm() < 1e-12 * mass);
+  for (bpcm::index n = 0; n < m.blocks.nodes.size(); ++n) {
+    CHECK(m.blocks.nodes.m[n] == 0.0);
+    CHECK(m.blocks.nodes.fully_fixed(n));
+  }
+}
+
+TEST_CASE("a block slides down a fixed incline by semi-spring contact: s = a t²/2") {
+  // 2D: a bed (fixed) and a small block resting on it, both rotated by the slope angle.
+  const double theta = 30.0 * std::numbers::pi / 180.0, phi = 20.0;
+  const double g = 9.81;
+  model<elastic_2d> m;
+  linear_elastic::params ep{elastic_moduli::from_young_poisson(1e8, 0.25)};
+  auto bed = structured_rectangle(vec<2>(-2, -0.5), vec<2>(6, 0), 16, 1);
+  auto top = structured_rectangle(vec<2>(0, 0), vec<2>(0.5, 0.5), 2, 2);
+  const Eigen::Rotation2Dd rot(-theta);  // the slope goes down towards +x
+  for (auto& x : bed.nodes) x = rot * x;
+  for (auto& x : top.nodes) x = rot * x;
+  const bpcm::index bed_body = m.add_block(bed, block_material<linear_elastic>{2500.0, ep}, 0);
+  m.add_block(top, block_material<linear_elastic>{2500.0, ep}, 1);
+  m.fix_body(bed_body);
+  contact_material interface;
+  interface.young = 1e8;
+  interface.poisson = 0.25;
+  interface.friction_deg = phi;
+  m.set_contact(0, 1, brittle_mohr_coulomb::from(interface));
+  m.set_contact(0, 0, brittle_mohr_coulomb::from(interface));
+  m.set_contact(1, 1, brittle_mohr_coulomb::from(interface));
+  m.set_gravity(vec<2>(0, -g));
+  m.use_stable_time_step();
+  m.settle(0.05);
+  const vec<2> start = m.blocks.nodes.x[m.blocks.bodies[1].first_node];
+  const double t_end = 0.5;
+  m.run_until(t_end);
+  const vec<2> moved = m.blocks.nodes.x[m.blocks.bodies[1].first_node] - start;
+  const vec<2> down(std::cos(theta), -std::sin(theta));
+  const double s = moved.dot(down);
+  const double a = g * (std::sin(theta) - std::cos(theta) * std::tan(phi * std::numbers::pi / 180));
+  const double s_exact = 0.5 * a * m.time * m.time;
+  INFO("s = ", s, " exact ", s_exact);
+  CHECK(m.block_contacts().size() > 0);
+  CHECK(std::abs(s / s_exact - 1.0) < 0.01);
+}
