@@ -105,6 +105,9 @@ struct replacement_record {
 template <class Config>
 class model {
   static_assert(check_config<Config>());
+  // io/checkpoint.hpp saves and restores every member that carries state, private ones included:
+  // a member added here that survives a step must be added there too.
+  friend struct checkpoint_access;
 
  public:
   static constexpr int D = Config::dim;
