@@ -5,7 +5,9 @@
 /// `check_config<Config>()` (core/config.hpp) turns a failed concept into a `bpcm:` message.
 
 #include <concepts>
+#include <random>
 #include <span>
+#include <vector>
 
 #include "bpcm/core/aabb.hpp"
 #include "bpcm/core/dimension.hpp"
@@ -23,7 +25,8 @@ concept dimension_traits = requires {
   typename T::angular;
   typename T::rotation;
   { T::inertia_factor } -> std::convertible_to<double>;
-} && (T::value == 2 || T::value == 3);
+}
+&&(T::value == 2 || T::value == 3);
 
 /// A finite element over straight-sided simplices: its dimension, its node count, its measure
 /// (signed area/volume from node coordinates; positive when correctly oriented) and the
@@ -37,7 +40,8 @@ concept element = requires {
   { E::nodes } -> std::convertible_to<int>;
   { E::name } -> std::convertible_to<const char*>;
   typename E::coordinates;  // std::array<vec<dim>, nodes>
-} && requires(const typename E::coordinates& x) {
+}
+&&requires(const typename E::coordinates& x) {
   { E::signed_measure(x) } -> std::convertible_to<double>;
   { E::shape_gradients(x) } -> std::convertible_to<Eigen::Matrix<double, E::dim, E::nodes>>;
 };
@@ -50,8 +54,9 @@ template <class L>
 concept block_law = requires {
   typename L::params;
   typename L::state;
-} && requires(const typename L::params& p, typename L::state& s, voigt& stress, const voigt& de) {
-  { L::update(p, s, stress, de) };
+}
+&&requires(const typename L::params& p, typename L::state& s, voigt& stress, const voigt& de) {
+  {L::update(p, s, stress, de)};
   { L::cohesion(p, s) } -> std::convertible_to<double>;
   { L::tensile_strength(p, s) } -> std::convertible_to<double>;
   { L::initial_state(p) } -> std::convertible_to<typename L::state>;
@@ -71,7 +76,7 @@ template <class B, int D>
 concept broad_phase = requires(B& b, std::span<const vec<D>> centres, std::span<const double> radii,
                                std::span<const aabb<D>> facet_boxes, double margin,
                                candidate_pairs<D>& out) {
-  { b.find(centres, radii, facet_boxes, margin, out) };
+  {b.find(centres, radii, facet_boxes, margin, out)};
 };
 
 /// Damping applied to the unbalanced force of one degree of freedom: (force, velocity) → force.
@@ -84,10 +89,10 @@ concept damping_policy = requires(const P& p, double force, double velocity) {
 /// `p.normal_dashpot(kn, reduced_mass, dt)` is the dashpot coefficient c_n (N·s/m) for a
 /// contact of normal stiffness kn integrated with time step dt.
 template <class P>
-concept contact_damping_policy =
-    damping_policy<P> && requires(const P& p, double stiffness, double reduced_mass, double dt) {
-      { p.normal_dashpot(stiffness, reduced_mass, dt) } -> std::convertible_to<double>;
-    };
+concept contact_damping_policy = damping_policy<P> &&
+    requires(const P& p, double stiffness, double reduced_mass, double dt) {
+  { p.normal_dashpot(stiffness, reduced_mass, dt) } -> std::convertible_to<double>;
+};
 
 /// Contact vocabulary (defined in law/contact_kinematics.hpp).
 template <int D>
@@ -101,22 +106,41 @@ struct contact_stiffness;
 /// contact), its stiffness for the time step and dashpots, and the force of one step, which
 /// updates the state (law/brittle_mohr_coulomb.hpp, law/linear_spring_dashpot.hpp).
 template <class L, int D>
-concept contact_law =
-    requires { typename L::params; typename L::template state<D>; } &&
-    requires(const typename L::params& p, typename L::template state<D>& s,
-             const contact_kinematics<D>& k) {
-      { L::template stiffness<D>(p, k) } -> std::same_as<contact_stiffness>;
-      { L::template force<D>(p, s, k) } -> std::same_as<contact_force<D>>;
-    };
+concept contact_law = requires {
+  typename L::params;
+  typename L::template state<D>;
+}
+&&requires(const typename L::params& p, typename L::template state<D>& s,
+           const contact_kinematics<D>& k) {
+  { L::template stiffness<D>(p, k) } -> std::same_as<contact_stiffness>;
+  { L::template force<D>(p, s, k) } -> std::same_as<contact_force<D>>;
+};
 
 /// A contact law that can bond two particles: `bonded_state<D>(p)` is the state of a fresh bond
 /// (initial T, C from p) and `intact(s)` says whether it still holds.
 template <class L, int D>
-concept bonding_contact_law =
-    contact_law<L, D> && requires(const typename L::params& p,
-                                  const typename L::template state<D>& s) {
-      { L::template bonded_state<D>(p) } -> std::same_as<typename L::template state<D>>;
-      { L::template intact<D>(s) } -> std::convertible_to<bool>;
-    };
+concept bonding_contact_law = contact_law<L, D> &&
+    requires(const typename L::params& p, const typename L::template state<D>& s) {
+  { L::template bonded_state<D>(p) } -> std::same_as<typename L::template state<D>>;
+  { L::template intact<D>(s) } -> std::convertible_to<bool>;
+};
+
+/// What a generation strategy sees of a failed element and what it produces
+/// (couple/replacement.hpp).
+template <int D>
+struct element_snapshot;
+template <int D>
+struct spawned_particle;
+
+/// A generation strategy: run-time `params` and `generate(p, element, rng, out)`, which appends
+/// the particles that replace one failed element (single_particle, random_cluster).
+template <class G, int D>
+concept generation_strategy = requires {
+  typename G::params;
+}
+&&requires(const typename G::params& p, const element_snapshot<D>& e, std::mt19937_64& rng,
+           std::vector<spawned_particle<D>>& out) {
+  {G::generate(p, e, rng, out)};
+};
 
 }  // namespace bpcm

@@ -38,6 +38,30 @@ consteval bool check_config() {
                   "state, update(p, s, stress, strain_increment), cohesion(p, s), "
                   "tensile_strength(p, s), initial_state(p) and p_wave_modulus(p))");
   }
+  static_assert(
+      requires { typename C::contact_law; },
+      "bpcm: the Config must name its contact law, e.g. "
+      "`using contact_law = bpcm::brittle_mohr_coulomb;`");
+  if constexpr (
+      requires { typename C::contact_law; } && requires { C::dim; }) {
+    if constexpr (C::dim == 2 || C::dim == 3) {
+      static_assert(contact_law<typename C::contact_law, C::dim>,
+                    "bpcm: Config::contact_law does not model bpcm::contact_law (it needs params, "
+                    "state<D>, stiffness<D>(p, kinematics) and force<D>(p, state, kinematics))");
+    }
+  }
+  static_assert(
+      requires { typename C::generation; },
+      "bpcm: the Config must name its generation strategy, e.g. "
+      "`using generation = bpcm::single_particle;`");
+  if constexpr (
+      requires { typename C::generation; } && requires { C::dim; }) {
+    if constexpr (C::dim == 2 || C::dim == 3) {
+      static_assert(generation_strategy<typename C::generation, C::dim>,
+                    "bpcm: Config::generation does not model bpcm::generation_strategy (it needs "
+                    "params and generate(p, element_snapshot, rng, out))");
+    }
+  }
   return true;
 }
 

@@ -119,8 +119,6 @@ class model {
   using damping_type = typename detail::damping_of<Config>::type;
   using params = typename contact_law_type::params;
   using state = typename contact_law_type::template state<D>;
-  static_assert(contact_law<contact_law_type, D>,
-                "bpcm: Config::contact_law does not model bpcm::contact_law for Config::dim");
   static_assert(broad_phase<broad_phase_type, D>,
                 "bpcm: Config::broad_phase does not model bpcm::broad_phase for Config::dim");
 
@@ -200,6 +198,17 @@ class model {
     const params& p = contact_params(particles.material[a], particles.material[b]);
     particle_history_.insert({a, b, contact_kind::particle_particle},
                              contact_law_type::template bonded_state<D>(p));
+  }
+
+  /// Bonds the interface between bodies a and b (a cemented joint): the block–block contacts
+  /// between them that the next detection finds start bonded with the tension and cohesion of
+  /// their contact parameters (Eqs. 19–21 on each semi-spring's area). Contacts that form later,
+  /// and those of a bond that broke, are frictional: the bond is brittle.
+  void bond_bodies(index a, index b) requires bonding_contact_law<contact_law_type, D> {
+    const index n = static_cast<index>(blocks.bodies.size());
+    require(a >= 0 && b >= 0 && a < n && b < n && a != b, "bond_bodies: bad body pair (", a, ", ",
+            b, ") for ", n, " bodies");
+    bonded_bodies_.push_back({std::min(a, b), std::max(a, b)});
   }
 
   void set_gravity(const vec<D>& g) {
@@ -619,6 +628,26 @@ class model {
     }
     block_contacts_.swap(sorted);
     block_history_.merge(block_keys_);
+    if constexpr (bonding_contact_law<contact_law_type, D>) bond_first_block_contacts();
+  }
+
+  /// Makes the new contacts between body pairs named by bond_bodies() bonded, once.
+  void bond_first_block_contacts() {
+    if (bonded_bodies_.empty()) return;
+    for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
+      const block_contact<D>& c = block_contacts_[i];
+      const index ma = blocks.elements.body[facets_[c.mother_facet].cell];
+      const index sb = blocks.elements.body[facets_[c.son_facet].cell];
+      const std::pair<index, index> pair{std::min(ma, sb), std::max(ma, sb)};
+      if (std::find(bonded_bodies_.begin(), bonded_bodies_.end(), pair) == bonded_bodies_.end())
+        continue;
+      state& s = block_history_.state(static_cast<index>(i));
+      if constexpr (requires { bool(s.started); })
+        if (s.started) continue;  // already loaded: bond_bodies() came after it formed
+      s = contact_law_type::template bonded_state<D>(
+          contact_params(body_material_[ma], body_material_[sb]));
+    }
+    bonded_bodies_.clear();
   }
 
   /// Height of the son cell over its facet f: the distance from the cell's opposite node to the
@@ -839,6 +868,7 @@ class model {
   std::vector<block_contact<D>> block_contacts_;
   std::vector<spawned_particle<D>> spawned_;
   std::vector<std::pair<index, voigt>> pending_stress_;
+  std::vector<std::pair<index, index>> bonded_bodies_;
 };
 
 }  // namespace bpcm
