@@ -1,0 +1,546 @@
+#pragma once
+/// \file
+/// Checkpoint and restart of a whole `bpcm::model<Config>`: block nodes, elements with their law
+/// state, bodies and materials, particles, the contact histories (shear force, bond strengths),
+/// the stresses waiting to preload the contacts of freshly generated particles (Eq. 30), the
+/// cached block topology (free facets and semi-springs, whose areas were measured when the
+/// topology last changed), the RNG, the clock and the step size. Restoring and stepping on gives
+/// bit for bit the run that never stopped.
+///
+/// File layout (native byte order; a checkpoint is for restarting on the same kind of machine):
+///
+///     offset  size  field
+///          0     8  magic "BPCMCKPT"
+///          8     4  format version (checkpoint_version)
+///         12     4  dimension D
+///         16     8  layout fingerprint of the Config's stored types
+///         24     8  payload size n
+///         32     n  payload (the fields in the order of checkpoint_access::fields)
+///     32 + n     8  FNV-1a 64 checksum of bytes [0, 32 + n)
+///
+/// A file that is too short, has another magic, version, dimension or configuration, a checksum
+/// that does not match, or an inconsistent payload is rejected with a bpcm::error that names the
+/// file and the byte offset. Files are written to `<name>.tmp` and renamed over `<name>`, so a
+/// crash in the middle of a write leaves the previous checkpoint intact.
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <span>
+#include <sstream>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#if __has_include(<unistd.h>)
+#include <unistd.h>
+#endif
+
+#include "bpcm/core/error.hpp"
+#include "bpcm/solve/model.hpp"
+
+namespace bpcm {
+
+inline constexpr std::uint32_t checkpoint_version = 1;
+inline constexpr std::size_t checkpoint_header_size = 32;
+
+namespace detail {
+
+inline constexpr char checkpoint_magic[8] = {'B', 'P', 'C', 'M', 'C', 'K', 'P', 'T'};
+
+inline std::uint64_t fnv1a(std::span<const unsigned char> bytes,
+                           std::uint64_t h = 14695981039346656037ull) {
+  for (unsigned char b : bytes) {
+    h ^= b;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+/// Types stored as their bytes: plain aggregates of numbers and fixed-size Eigen objects (which
+/// own no memory, so their bytes are their value).
+template <class T>
+concept checkpoint_plain = std::is_trivially_destructible_v<T> && !std::is_pointer_v<T>;
+
+class checkpoint_writer {
+ public:
+  template <checkpoint_plain T>
+  void put(const T& value) {
+    const auto* p = reinterpret_cast<const unsigned char*>(static_cast<const void*>(&value));
+    bytes.insert(bytes.end(), p, p + sizeof(T));
+  }
+  template <checkpoint_plain T>
+  void put(const std::vector<T>& values) {
+    put(static_cast<std::uint64_t>(values.size()));
+    const auto* p = reinterpret_cast<const unsigned char*>(static_cast<const void*>(values.data()));
+    bytes.insert(bytes.end(), p, p + values.size() * sizeof(T));
+  }
+  void put(const std::string& s) {
+    put(static_cast<std::uint64_t>(s.size()));
+    bytes.insert(bytes.end(), s.begin(), s.end());
+  }
+  std::vector<unsigned char> bytes;
+};
+
+class checkpoint_reader {
+ public:
+  checkpoint_reader(std::span<const unsigned char> payload, std::string source, std::size_t base)
+      : data_(payload), source_(std::move(source)), base_(base) {}
+
+  template <checkpoint_plain T>
+  void get(T& value, const char* what) {
+    need(sizeof(T), what);
+    std::memcpy(static_cast<void*>(&value), data_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+  }
+  template <checkpoint_plain T>
+  void get(std::vector<T>& values, const char* what) {
+    const std::size_t at = pos_;
+    std::uint64_t count = 0;
+    get(count, what);
+    // The count is bounded by the bytes left, so a corrupted count cannot ask for huge memory.
+    if (sizeof(T) > 0 && count > (data_.size() - pos_) / sizeof(T))
+      error_at(at, what, ": ", count, " entries of ", sizeof(T), " bytes declared, only ",
+               data_.size() - pos_, " bytes left");
+    values.resize(static_cast<std::size_t>(count));
+    std::memcpy(static_cast<void*>(values.data()), data_.data() + pos_, values.size() * sizeof(T));
+    pos_ += values.size() * sizeof(T);
+  }
+  void get(std::string& s, const char* what) {
+    std::vector<char> chars;
+    get(chars, what);
+    s.assign(chars.begin(), chars.end());
+  }
+
+  /// Checks a condition on data just read (at byte `at`).
+  template <class... Parts>
+  void check(bool condition, std::size_t at, Parts&&... parts) const {
+    if (!condition) error_at(at, std::forward<Parts>(parts)...);
+  }
+  template <class... Parts>
+  [[noreturn]] void error_at(std::size_t at, Parts&&... parts) const {
+    fail(source_, ": byte ", base_ + at, ": ", std::forward<Parts>(parts)...);
+  }
+  std::size_t position() const { return pos_; }
+  bool done() const { return pos_ == data_.size(); }
+
+ private:
+  void need(std::size_t n, const char* what) const {
+    if (data_.size() - pos_ < n)
+      error_at(pos_, "truncated payload: ", what, " needs ", n, " bytes, ", data_.size() - pos_,
+               " left");
+  }
+  std::span<const unsigned char> data_;
+  std::string source_;
+  std::size_t base_;
+  std::size_t pos_ = 0;
+};
+
+template <class T>
+void hash_in(std::uint64_t& h, const T& value) {
+  h = fnv1a({reinterpret_cast<const unsigned char*>(&value), sizeof(T)}, h);
+}
+
+}  // namespace detail
+
+/// Saves and restores the members of a model (a friend of bpcm::model).
+struct checkpoint_access {
+  /// A hash of the sizes of the Config's stored types, so that a checkpoint of one configuration
+  /// is not read into another.
+  template <class M>
+  static std::uint64_t fingerprint() {
+    std::uint64_t h = 14695981039346656037ull;
+    using E = typename M::element_type;
+    using L = typename M::block_law_type;
+    for (std::uint64_t v :
+         {std::uint64_t(M::D), std::uint64_t(E::nodes), std::uint64_t(sizeof(typename L::state)),
+          std::uint64_t(sizeof(typename L::params)), std::uint64_t(sizeof(typename M::state)),
+          std::uint64_t(sizeof(typename M::params)),
+          std::uint64_t(sizeof(typename M::generation_type::params)),
+          std::uint64_t(sizeof(typename M::damping_type)), std::uint64_t(sizeof(index))})
+      detail::hash_in(h, v);
+    h = detail::fnv1a({reinterpret_cast<const unsigned char*>(E::name), std::strlen(E::name)}, h);
+    return h;
+  }
+
+  template <class M>
+  static void save(const M& m, detail::checkpoint_writer& w) {
+    const auto& b = m.blocks;
+    w.put(static_cast<std::uint64_t>(b.bodies.size()));
+    for (const auto& body : b.bodies) w.put(body);
+    w.put(b.nodes.x), w.put(b.nodes.x0), w.put(b.nodes.v), w.put(b.nodes.f), w.put(b.nodes.m);
+    w.put(b.nodes.fixed), w.put(b.nodes.v_prescribed);
+    w.put(b.elements.nodes), w.put(b.elements.stress), w.put(b.elements.state);
+    w.put(b.elements.alive), w.put(b.elements.body), w.put(b.elements.volume0);
+    w.put(b.gravity), w.put(b.damping), w.put(b.time);
+    const auto& p = m.particles;
+    w.put(p.x), w.put(p.v), w.put(p.q), w.put(p.w), w.put(p.r), w.put(p.m), w.put(p.inertia);
+    w.put(p.f), w.put(p.torque), w.put(p.material), w.put(p.fixed);
+    w.put(m.particle_x0), w.put(m.particle_origin);
+    w.put(m.settings), w.put(m.generation_params);
+    std::ostringstream rng;
+    rng << m.rng;  // the standard text form of the engine state
+    w.put(rng.str());
+    w.put(m.replacements), w.put(m.time), w.put(m.step_count);
+    w.put(m.gravity_), w.put(m.dt_), w.put(m.kick_), w.put(m.auto_step_);
+    w.put(m.topology_changed_), w.put(m.materials_), w.put(m.table_), w.put(m.set_);
+    w.put(m.body_material_), w.put(m.cell_body_), w.put(m.live_incidence_);
+    w.put(m.facets_), w.put(m.facet_local_), w.put(m.springs_);
+    save_history(m.particle_history_, w);
+    save_history(m.block_history_, w);
+    w.put(m.pending_stress_);
+  }
+
+  template <class M>
+  static void load(M& m, detail::checkpoint_reader& r) {
+    constexpr int D = M::D;
+    using E = typename M::element_type;
+    using L = typename M::block_law_type;
+    using body_type = block_body<L>;
+    std::size_t at = r.position();
+    std::uint64_t body_count = 0;
+    r.get(body_count, "body count");
+    r.check(body_count < (std::uint64_t{1} << 31), at, "implausible body count ", body_count);
+    std::vector<body_type> bodies;
+    for (std::uint64_t i = 0; i < body_count; ++i) {
+      body_type body;
+      r.get(body, "body");
+      bodies.push_back(body);
+    }
+    node_store<D> nodes;
+    at = r.position();
+    r.get(nodes.x, "node positions"), r.get(nodes.x0, "node reference positions");
+    r.get(nodes.v, "node velocities"), r.get(nodes.f, "node forces");
+    r.get(nodes.m, "node masses"), r.get(nodes.fixed, "node fixity");
+    r.get(nodes.v_prescribed, "prescribed node velocities");
+    const std::size_t nn = nodes.x.size();
+    r.check(nodes.x0.size() == nn && nodes.v.size() == nn && nodes.f.size() == nn &&
+                nodes.m.size() == nn && nodes.fixed.size() == nn && nodes.v_prescribed.size() == nn,
+            at, "node arrays of different lengths");
+    element_store<E, L> elements;
+    at = r.position();
+    r.get(elements.nodes, "element connectivity"), r.get(elements.stress, "element stresses");
+    r.get(elements.state, "element law states"), r.get(elements.alive, "element alive flags");
+    r.get(elements.body, "element bodies"), r.get(elements.volume0, "element volumes");
+    const std::size_t ne = elements.nodes.size();
+    r.check(elements.stress.size() == ne && elements.state.size() == ne &&
+                elements.alive.size() == ne && elements.body.size() == ne &&
+                elements.volume0.size() == ne,
+            at, "element arrays of different lengths");
+    for (std::size_t e = 0; e < ne; ++e)
+      for (index id : elements.nodes[e])
+        r.check(id >= 0 && static_cast<std::size_t>(id) < nn, at, "element ", e, " refers to node ",
+                id, " of ", nn);
+    index node_end = 0, element_end = 0;
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      const body_type& body = bodies[i];
+      r.check(body.first_node == node_end && body.node_count > 0 &&
+                  body.first_element == element_end && body.element_count > 0,
+              at, "body ", i, " does not continue the node and element ranges");
+      node_end += body.node_count;
+      element_end += body.element_count;
+      for (index e = body.first_element; e < element_end && e < index(ne); ++e)
+        r.check(elements.body[e] == index(i), at, "element ", e, " is not in body ", i);
+    }
+    r.check(static_cast<std::size_t>(node_end) == nn && static_cast<std::size_t>(element_end) == ne,
+            at, "bodies cover ", node_end, " nodes and ", element_end,
+            " elements, the stores hold ", nn, " and ", ne);
+    vec<D> block_gravity;
+    typename M::damping_type damping = m.blocks.damping;
+    double block_time = 0.0;
+    r.get(block_gravity, "block gravity"), r.get(damping, "damping policy");
+    r.get(block_time, "block time");
+
+    particle_store<D> p;
+    at = r.position();
+    r.get(p.x, "particle centres"), r.get(p.v, "particle velocities");
+    r.get(p.q, "particle rotations"), r.get(p.w, "particle angular velocities");
+    r.get(p.r, "particle radii"), r.get(p.m, "particle masses");
+    r.get(p.inertia, "particle inertias"), r.get(p.f, "particle forces");
+    r.get(p.torque, "particle torques"), r.get(p.material, "particle materials");
+    r.get(p.fixed, "particle fixity");
+    const std::size_t np = p.x.size();
+    r.check(p.v.size() == np && p.q.size() == np && p.w.size() == np && p.r.size() == np &&
+                p.m.size() == np && p.inertia.size() == np && p.f.size() == np &&
+                p.torque.size() == np && p.material.size() == np && p.fixed.size() == np,
+            at, "particle arrays of different lengths");
+    std::vector<vec<D>> particle_x0;
+    std::vector<index> particle_origin;
+    at = r.position();
+    r.get(particle_x0, "particle start positions"), r.get(particle_origin, "particle origins");
+    r.check(particle_x0.size() == np && particle_origin.size() == np, at,
+            "particle start positions or origins do not match the ", np, " particles");
+
+    model_settings settings;
+    typename M::generation_type::params generation;
+    std::string rng_text;
+    r.get(settings, "model settings"), r.get(generation, "generation parameters");
+    at = r.position();
+    r.get(rng_text, "random engine state");
+    std::mt19937_64 rng;
+    {
+      std::istringstream in(rng_text);
+      in >> rng;
+      r.check(!in.fail(), at, "random engine state does not parse");
+    }
+    std::vector<replacement_record> replacements;
+    double time = 0.0, dt = 0.0, kick = 0.0;
+    long long step_count = 0;
+    vec<D> gravity;
+    bool auto_step = true, topology_changed = true;
+    int materials = 0;
+    r.get(replacements, "replacement records"), r.get(time, "time");
+    r.get(step_count, "step count");
+    r.get(gravity, "gravity"), r.get(dt, "time step"), r.get(kick, "first-kick factor");
+    r.get(auto_step, "automatic step flag"), r.get(topology_changed, "topology flag");
+    at = r.position();
+    r.get(materials, "contact material count");
+    std::vector<typename M::params> table;
+    std::vector<char> set;
+    r.get(table, "contact parameter table"), r.get(set, "contact parameter flags");
+    r.check(materials >= 0 && table.size() == std::size_t(materials) * std::size_t(materials) &&
+                set.size() == table.size(),
+            at, "contact parameter table of ", table.size(), " entries for ", materials,
+            " materials");
+    std::vector<int> body_material, cell_body, live_incidence, facet_local;
+    std::vector<facet<D>> facets;
+    std::vector<semi_spring<D>> springs;
+    at = r.position();
+    r.get(body_material, "body contact materials"), r.get(cell_body, "cell bodies");
+    r.get(live_incidence, "live incidence"), r.get(facets, "free facets");
+    r.get(facet_local, "facet local numbers"), r.get(springs, "semi-springs");
+    r.check(body_material.size() == bodies.size() && facet_local.size() == facets.size(), at,
+            "cached topology does not match the bodies");
+    for (const auto& f : facets) {
+      r.check(f.cell >= 0 && static_cast<std::size_t>(f.cell) < ne, at, "facet of cell ", f.cell,
+              " of ", ne);
+      for (index id : f.nodes)
+        r.check(id >= 0 && static_cast<std::size_t>(id) < nn, at, "facet node ", id, " of ", nn);
+    }
+    for (const auto& s : springs)
+      r.check(s.facet >= 0 && static_cast<std::size_t>(s.facet) < facets.size(), at,
+              "semi-spring on facet ", s.facet, " of ", facets.size());
+    contact_history<typename M::state> particle_history, block_history;
+    load_history(particle_history, r, "particle contact history");
+    load_history(block_history, r, "block contact history");
+    std::vector<std::pair<index, voigt>> pending;
+    r.get(pending, "pending generated-contact stresses");
+    r.check(r.done(), r.position(), "payload has trailing bytes");
+
+    // Rebuild the block system through add_body (which also builds the node–element incidence),
+    // from the reference positions, then put the saved state over it.
+    decltype(m.blocks) blocks(damping);
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      const body_type& body = bodies[i];
+      simplex_mesh<D> mesh;
+      for (index n = 0; n < body.node_count; ++n)
+        mesh.nodes.push_back(nodes.x0[body.first_node + n]);
+      for (index e = 0; e < body.element_count; ++e) {
+        auto cell = elements.nodes[body.first_element + e];
+        for (index& id : cell) {
+          r.check(id >= body.first_node && id < body.first_node + body.node_count, at, "element ",
+                  body.first_element + e, " uses node ", id, " outside its body ", i);
+          id -= body.first_node;
+        }
+        mesh.cells.push_back(cell);
+      }
+      blocks.add_body(mesh, body.material);
+    }
+    blocks.nodes = std::move(nodes);
+    blocks.elements = std::move(elements);
+    blocks.gravity = block_gravity;
+    blocks.time = block_time;
+
+    m.blocks = std::move(blocks);
+    m.particles = std::move(p);
+    m.particle_x0 = std::move(particle_x0);
+    m.particle_origin = std::move(particle_origin);
+    m.settings = settings;
+    m.generation_params = generation;
+    m.rng = rng;
+    m.replacements = std::move(replacements);
+    m.time = time;
+    m.step_count = step_count;
+    m.gravity_ = gravity;
+    m.dt_ = dt;
+    m.kick_ = kick;
+    m.auto_step_ = auto_step;
+    m.topology_changed_ = topology_changed;
+    m.materials_ = materials;
+    m.table_ = std::move(table);
+    m.set_ = std::move(set);
+    m.body_material_ = std::move(body_material);
+    m.cell_body_ = std::move(cell_body);
+    m.live_incidence_ = std::move(live_incidence);
+    m.facets_ = std::move(facets);
+    m.facet_local_ = std::move(facet_local);
+    m.springs_ = std::move(springs);
+    m.particle_history_ = std::move(particle_history);
+    m.block_history_ = std::move(block_history);
+    m.pending_stress_ = std::move(pending);
+  }
+
+ private:
+  template <class H>
+  static void save_history(const H& h, detail::checkpoint_writer& w) {
+    const auto keys = h.keys();
+    w.put(std::vector<contact_key>(keys.begin(), keys.end()));
+    std::vector<std::remove_cvref_t<decltype(h.state(0))>> states;
+    for (index i = 0; i < h.size(); ++i) states.push_back(h.state(i));
+    w.put(states);
+  }
+  template <class H>
+  static void load_history(H& h, detail::checkpoint_reader& r, const char* what) {
+    std::vector<contact_key> keys;
+    std::vector<std::remove_cvref_t<decltype(h.state(0))>> states;
+    const std::size_t at = r.position();
+    r.get(keys, what), r.get(states, what);
+    r.check(keys.size() == states.size(), at, what, ": ", keys.size(), " keys but ", states.size(),
+            " states");
+    for (std::size_t i = 1; i < keys.size(); ++i)
+      r.check(keys[i - 1] < keys[i], at, what, ": keys not sorted at ", i);
+    h.clear();
+    h.merge(keys);
+    for (std::size_t i = 0; i < keys.size(); ++i) h.state(static_cast<index>(i)) = states[i];
+  }
+};
+
+/// The checkpoint of `m` as bytes (header, payload, checksum).
+template <class Config>
+std::vector<unsigned char> checkpoint_bytes(const model<Config>& m) {
+  using M = model<Config>;
+  detail::checkpoint_writer payload;
+  checkpoint_access::save(m, payload);
+  detail::checkpoint_writer out;
+  out.bytes.insert(out.bytes.end(), std::begin(detail::checkpoint_magic),
+                   std::end(detail::checkpoint_magic));
+  out.put(checkpoint_version);
+  out.put(static_cast<std::uint32_t>(M::D));
+  out.put(checkpoint_access::fingerprint<M>());
+  out.put(static_cast<std::uint64_t>(payload.bytes.size()));
+  out.bytes.insert(out.bytes.end(), payload.bytes.begin(), payload.bytes.end());
+  out.put(detail::fnv1a(out.bytes));
+  return std::move(out.bytes);
+}
+
+/// Restores `m` from checkpoint bytes; `source` names them in errors. `m` must have the same
+/// Config as the model that wrote them; everything it held before is replaced. On error `m` is
+/// left as it was.
+template <class Config>
+void restore_checkpoint(model<Config>& m, std::span<const unsigned char> bytes,
+                        const std::string& source = "checkpoint") {
+  using M = model<Config>;
+  auto header_field = [&](std::size_t offset, auto& value) {
+    std::memcpy(&value, bytes.data() + offset, sizeof value);
+  };
+  require(bytes.size() >= checkpoint_header_size + 8, source, ": byte ", bytes.size(),
+          ": truncated: ", bytes.size(), " bytes, a checkpoint has at least ",
+          checkpoint_header_size + 8);
+  require(std::memcmp(bytes.data(), detail::checkpoint_magic, 8) == 0, source,
+          ": byte 0: not a bpcm checkpoint (no BPCMCKPT magic)");
+  std::uint32_t version = 0, dim = 0;
+  std::uint64_t fingerprint = 0, size = 0;
+  header_field(8, version);
+  header_field(12, dim);
+  header_field(16, fingerprint);
+  header_field(24, size);
+  require(version == checkpoint_version, source, ": byte 8: checkpoint format version ", version,
+          ", this build reads version ", checkpoint_version);
+  require(dim == static_cast<std::uint32_t>(M::D), source, ": byte 12: a ", dim,
+          "D checkpoint cannot restore a ", M::D, "D model");
+  require(fingerprint == checkpoint_access::fingerprint<M>(), source,
+          ": byte 16: written by a model of another configuration (element, laws, generation or "
+          "damping differ)");
+  const std::size_t body = bytes.size() - checkpoint_header_size - 8;
+  require(size <= body, source, ": byte ", bytes.size(), ": truncated: the payload has ", body,
+          " of its ", size, " bytes");
+  require(size == body, source, ": byte ", checkpoint_header_size + size + 8, ": ", body - size,
+          " bytes after the end of the checkpoint");
+  std::uint64_t stored = 0;
+  header_field(checkpoint_header_size + size, stored);
+  const std::uint64_t computed = detail::fnv1a(bytes.first(checkpoint_header_size + size));
+  require(stored == computed, source, ": byte ", checkpoint_header_size + size,
+          ": checksum mismatch (the file is corrupted)");
+  detail::checkpoint_reader reader(bytes.subspan(checkpoint_header_size, size), source,
+                                   checkpoint_header_size);
+  checkpoint_access::load(m, reader);
+}
+
+/// Writes the checkpoint atomically: into `<path>.tmp`, flushed to disk, then renamed over
+/// `path`, so that `path` is always either the previous or the new complete checkpoint.
+template <class Config>
+void write_checkpoint(const model<Config>& m, const std::filesystem::path& path) {
+  const std::vector<unsigned char> bytes = checkpoint_bytes(m);
+  std::filesystem::path tmp = path;
+  tmp += ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  require(f != nullptr, "checkpoint ", path.string(), ": cannot open ", tmp.string(),
+          " for writing");
+  bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+  ok = std::fflush(f) == 0 && ok;
+#if __has_include(<unistd.h>)
+  ok = ::fsync(::fileno(f)) == 0 && ok;
+#endif
+  ok = std::fclose(f) == 0 && ok;
+  if (!ok) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    fail("checkpoint ", path.string(), ": writing ", bytes.size(), " bytes to ", tmp.string(),
+         " failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  require(!ec, "checkpoint ", path.string(), ": rename from ", tmp.string(),
+          " failed: ", ec.message());
+}
+
+/// Reads a checkpoint file into `m` (see restore_checkpoint).
+template <class Config>
+void read_checkpoint(model<Config>& m, const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  require(in.good(), "checkpoint ", path.string(), ": cannot open for reading");
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                         std::istreambuf_iterator<char>());
+  restore_checkpoint(m, bytes, path.string());
+}
+
+/// Observer for model::run_until: a checkpoint every `interval` seconds of simulated time, into
+/// `folder/<stem>.bpcm` (replaced atomically each time, so the last good one survives a crash)
+/// or, with `keep_all`, into `folder/<stem>_<step>.bpcm`. The next due time is derived from the
+/// model's clock, so an observer made after a restart carries on the same schedule.
+struct checkpoint_every {
+  double interval;
+  std::filesystem::path folder;
+  std::string stem = "checkpoint";
+  bool keep_all = false;
+  std::vector<std::filesystem::path> written;
+
+  checkpoint_every(double seconds, std::filesystem::path out, std::string name = "checkpoint",
+                   bool keep = false)
+      : interval(seconds), folder(std::move(out)), stem(std::move(name)), keep_all(keep) {
+    require(std::isfinite(seconds) && seconds > 0.0,
+            "checkpoint_every: interval must be > 0 s, got ", seconds);
+  }
+
+  template <class Config>
+  void operator()(const model<Config>& m) {
+    if (next_ < 0.0) next_ = (std::floor(m.time / interval + 1e-9) + 1.0) * interval;
+    // Due when the clock is within half a step of the mark (the clock is a sum of steps).
+    if (m.time < next_ - 0.5 * m.time_step()) return;
+    while (next_ <= m.time + 0.5 * m.time_step()) next_ += interval;
+    std::filesystem::path path =
+        folder / (keep_all ? stem + "_" + std::to_string(m.step_count) + ".bpcm" : stem + ".bpcm");
+    write_checkpoint(m, path);
+    written.push_back(path);
+  }
+
+ private:
+  double next_ = -1.0;
+};
+
+}  // namespace bpcm

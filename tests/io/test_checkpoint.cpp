@@ -1,0 +1,214 @@
+#include <doctest/doctest.h>
+
+#include <bpcm/block.hpp>
+#include <bpcm/io/checkpoint.hpp>
+#include <bpcm/law.hpp>
+#include <bpcm/mesh/structured.hpp>
+#include <bpcm/solve/model.hpp>
+#include <filesystem>
+#include <fstream>
+
+using namespace bpcm;
+
+namespace {
+struct breaking_2d {
+  static constexpr int dim = 2;
+  using element = tri3;
+  using block_law = mohr_coulomb_softening;
+  using contact_law = brittle_mohr_coulomb;
+  using generation = single_particle;
+};
+
+// A weak block stretched and spun, so that elements fail in tension and are replaced during the
+// run, next to a bonded chain of particles pulled apart so that its bonds break.
+model<breaking_2d> breaking_scene() {
+  model<breaking_2d> m(7);
+  mohr_coulomb_softening::properties p;
+  p.elastic = elastic_moduli::from_young_poisson(1e8, 0.25);
+  p.cohesion = 2e5;
+  p.tension = 1e5;
+  p.friction_deg = 30;
+  p.ultimate_tensile_strain = 1e-4;
+  m.add_block(structured_rectangle(vec<2>(0, 0), vec<2>(1, 1), 4, 4),
+              {2500.0, mohr_coulomb_softening::params(p)}, 0);
+  contact_material c;
+  c.young = 1e8;
+  c.poisson = 0.25;
+  c.friction_deg = 30;
+  c.tensile = 1e6;
+  c.cohesion = 1e6;
+  m.set_contact(0, 0, brittle_mohr_coulomb::from(c));
+  // Two bonded pairs, each pulled apart at its own speed by a prescribed particle.
+  for (int pair = 0; pair < 2; ++pair) {
+    const bpcm::index a = m.add_particle(vec<2>(0.0, 2.0 + 0.5 * pair), 0.1, 2500.0, 0);
+    const bpcm::index b = m.add_particle(vec<2>(0.2, 2.0 + 0.5 * pair), 0.1, 2500.0, 0);
+    m.bond(a, b);
+    m.particles.prescribe(a, vec<2>::Zero());
+    m.particles.prescribe(b, vec<2>(0.05 * (1 + pair), 0.0));
+  }
+  // The block is stretched between a fixed left edge and a right edge pulled at 0.04 m/s.
+  for (bpcm::index i = 0; i < m.blocks.nodes.size(); ++i) {
+    const vec<2>& x = m.blocks.nodes.x[i];
+    if (x[0] < 1e-9) m.blocks.nodes.prescribe(i, vec<2>::Zero());
+    if (x[0] > 1 - 1e-9) m.blocks.nodes.prescribe(i, vec<2>(0.04, 0.0));
+  }
+  m.set_gravity(vec<2>(0, -9.81));
+  m.use_stable_time_step();
+  return m;
+}
+
+std::vector<contact_key> intact_bonds(const model<breaking_2d>& m) {
+  std::vector<contact_key> keys;
+  const auto& h = m.particle_history();
+  for (bpcm::index i = 0; i < h.size(); ++i)
+    if (brittle_mohr_coulomb::intact<2>(h.state(i))) keys.push_back(h.keys()[i]);
+  return keys;
+}
+
+template <class V>
+bool same_bits(const std::vector<V>& a, const std::vector<V>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (std::memcmp(&a[i], &b[i], sizeof(V)) != 0) return false;
+  return true;
+}
+
+std::filesystem::path scratch(const char* name) {
+  const auto dir = std::filesystem::path(BPCM_TEST_BINARY_DIR) / "checkpoint_tests";
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+}  // namespace
+
+TEST_CASE("N steps, checkpoint, restart, N steps is bit for bit 2N steps, through breaking") {
+  const int n = 150;
+  model<breaking_2d> a = breaking_scene();
+  for (int s = 0; s < n; ++s) a.step();
+  const auto replaced_at_n = a.replacements.size();
+  const std::vector<contact_key> bonds_at_n = intact_bonds(a);
+  const auto path = scratch("restart.bpcm");
+  write_checkpoint(a, path);
+  for (int s = 0; s < n; ++s) a.step();
+  int broken = 0;  // bonds intact at step N that are broken (or gone) at 2N
+  for (const contact_key& k : bonds_at_n) {
+    const auto* s = a.particle_history().find(k);
+    if (!s || !brittle_mohr_coulomb::intact<2>(*s)) ++broken;
+  }
+  INFO("replacements ", replaced_at_n, " -> ", a.replacements.size(), ", bonds intact at N ",
+       bonds_at_n.size(), ", broken since ", broken);
+  // The second half must itself contain replacement and bond breaking.
+  CHECK(replaced_at_n > 0);
+  CHECK(a.replacements.size() > replaced_at_n);
+  CHECK(broken > 0);
+
+  model<breaking_2d> b;  // an empty model of the same configuration
+  read_checkpoint(b, path);
+  CHECK(b.step_count == n);
+  for (int s = 0; s < n; ++s) b.step();
+  CHECK(b.step_count == a.step_count);
+  CHECK(std::memcmp(&a.time, &b.time, sizeof(double)) == 0);
+  CHECK(same_bits(a.blocks.nodes.x, b.blocks.nodes.x));
+  CHECK(same_bits(a.blocks.nodes.v, b.blocks.nodes.v));
+  CHECK(same_bits(a.blocks.nodes.m, b.blocks.nodes.m));
+  CHECK(same_bits(a.blocks.elements.stress, b.blocks.elements.stress));
+  CHECK(same_bits(a.blocks.elements.alive, b.blocks.elements.alive));
+  CHECK(same_bits(a.particles.x, b.particles.x));
+  CHECK(same_bits(a.particles.v, b.particles.v));
+  CHECK(same_bits(a.particles.w, b.particles.w));
+  CHECK(same_bits(a.particles.q, b.particles.q));
+  CHECK(a.replacements.size() == b.replacements.size());
+  CHECK(a.rng() == b.rng());
+  const auto& ha = a.particle_history();
+  const auto& hb = b.particle_history();
+  REQUIRE(ha.size() == hb.size());
+  for (bpcm::index i = 0; i < ha.size(); ++i) {
+    CHECK(ha.keys()[i] == hb.keys()[i]);
+    CHECK(ha.state(i).fn == hb.state(i).fn);
+    CHECK(ha.state(i).tensile == hb.state(i).tensile);
+    CHECK((ha.state(i).fs.array() == hb.state(i).fs.array()).all());
+  }
+  // Restoring over a model that already holds a scene replaces it entirely.
+  model<breaking_2d> c = breaking_scene();
+  for (int s = 0; s < 10; ++s) c.step();
+  read_checkpoint(c, path);
+  for (int s = 0; s < n; ++s) c.step();
+  CHECK(same_bits(a.particles.x, c.particles.x));
+  CHECK(same_bits(a.blocks.nodes.x, c.blocks.nodes.x));
+}
+
+TEST_CASE(
+    "periodic checkpoints during run_until follow the clock and replace the file atomically") {
+  model<breaking_2d> m = breaking_scene();
+  m.set_time_step(0.5 * m.time_step());  // a fixed step, so the schedule is easy to state
+  const double dt = m.time_step();
+  const auto dir = scratch("periodic").parent_path() / "periodic";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  checkpoint_every every(40 * dt, dir, "checkpoint", true);
+  checkpoint_every latest(40 * dt, dir);
+  m.run_until(130 * dt, every, latest);
+  CHECK(every.written.size() == 3);  // at 40, 80 and 120 steps
+  CHECK(every.written.front().filename() == "checkpoint_40.bpcm");
+  CHECK(std::filesystem::exists(dir / "checkpoint.bpcm"));
+  CHECK(!std::filesystem::exists(dir / "checkpoint.bpcm.tmp"));
+  model<breaking_2d> r;
+  read_checkpoint(r, dir / "checkpoint.bpcm");
+  CHECK(r.step_count == 120);
+  CHECK_THROWS_WITH(checkpoint_every(0.0, dir),
+                    "bpcm: checkpoint_every: interval must be > 0 s, got 0");
+}
+
+TEST_CASE(
+    "truncated, corrupted, foreign and wrong-version checkpoints are rejected with the byte") {
+  model<breaking_2d> m = breaking_scene();
+  for (int s = 0; s < 20; ++s) m.step();
+  const std::vector<unsigned char> good = checkpoint_bytes(m);
+  const std::size_t payload = good.size() - 40;
+  model<breaking_2d> target;
+  auto restore = [&](std::vector<unsigned char> bytes) {
+    restore_checkpoint(target, bytes, "ck.bpcm");
+  };
+  CHECK_NOTHROW(restore(good));
+  CHECK(target.step_count == 20);
+
+  std::vector<unsigned char> bytes(good.begin(), good.begin() + 20);
+  CHECK_THROWS_WITH(restore(bytes),
+                    "bpcm: ck.bpcm: byte 20: truncated: 20 bytes, a checkpoint "
+                    "has at least 40");
+  bytes.assign(good.begin(), good.end() - 100);
+  const std::string truncated =
+      "ck.bpcm: byte " + std::to_string(good.size() - 100) + ": truncated: the payload has";
+  CHECK_THROWS_WITH(restore(bytes), doctest::Contains(truncated.c_str()));
+  bytes = good;
+  bytes[0] = 'X';
+  CHECK_THROWS_WITH(restore(bytes),
+                    "bpcm: ck.bpcm: byte 0: not a bpcm checkpoint (no BPCMCKPT magic)");
+  bytes = good;
+  bytes[8] = 9;
+  CHECK_THROWS_WITH(restore(bytes),
+                    "bpcm: ck.bpcm: byte 8: checkpoint format version 9, this "
+                    "build reads version 1");
+  bytes = good;
+  bytes[12] = 3;
+  CHECK_THROWS_WITH(restore(bytes),
+                    doctest::Contains("byte 12: a 3D checkpoint cannot restore a 2D model"));
+  bytes = good;
+  bytes[17] ^= 0x40;
+  CHECK_THROWS_WITH(restore(bytes),
+                    doctest::Contains("byte 16: written by a model of another configuration"));
+  bytes = good;
+  bytes[32 + payload / 2] ^= 0x01;  // one flipped bit in the middle of the payload
+  const std::string corrupted = "bpcm: ck.bpcm: byte " + std::to_string(32 + payload) +
+                                ": checksum mismatch (the file is "
+                                "corrupted)";
+  CHECK_THROWS_WITH(restore(bytes), corrupted.c_str());
+  bytes = good;
+  bytes.push_back(0);
+  CHECK_THROWS_WITH(restore(bytes), doctest::Contains("1 bytes after the end of the checkpoint"));
+  // The failed restores left the last good state in place.
+  CHECK(target.step_count == 20);
+  // A file that does not exist.
+  CHECK_THROWS_WITH(read_checkpoint(target, scratch("missing.bpcm")),
+                    doctest::Contains("missing.bpcm: cannot open for reading"));
+}
