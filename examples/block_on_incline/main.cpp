@@ -1,0 +1,130 @@
+// A block on a fixed inclined block, in contact by CDEM semi-springs (THEORY.md §5): it stays
+// put or slides depending on the slope, the interface friction and the interface cohesion.
+// See docs/coupling.md for the set-up, the expectation and the measured errors.
+//
+//   block_on_incline [--dim 2|3] [--slope-deg 30] [--friction-deg 20] [--cohesion 0]
+//                    [--time 1.0] [--csv FILE] [--out DIR]
+//
+// Writes the CSV t,s,s_analytic (distance slid along the slope, metres); the last line of
+// stdout is s=<distance slid along the slope at the final time, metres>.
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bpcm/core/error.hpp"
+#include "bpcm/io/csv.hpp"
+#include "incline_case.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct command_line {
+  incline::options run;
+  std::string csv;
+  std::string out;
+};
+
+double number(const std::string& option, const std::string& text) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  bpcm::require(used == text.size() && used > 0 && std::isfinite(v), "block_on_incline: option ",
+                option, " needs a number, got '", text, "'");
+  return v;
+}
+
+command_line parse(int argc, char** argv) {
+  command_line c;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::cout << "usage: block_on_incline [--dim 2|3] [--slope-deg 30] [--friction-deg 20]\n"
+                   "         [--cohesion 0] [--time 1.0] [--csv FILE] [--out DIR]\n";
+      std::exit(0);
+    }
+    bpcm::require(i + 1 < argc, "block_on_incline: option ", a, " needs a value");
+    const std::string v = argv[++i];
+    if (a == "--dim") {
+      const double d = number(a, v);
+      bpcm::require(d == 2.0 || d == 3.0, "block_on_incline: --dim must be 2 or 3, got ", v);
+      c.run.dim = static_cast<int>(d);
+    } else if (a == "--slope-deg") {
+      c.run.slope_deg = number(a, v);
+    } else if (a == "--friction-deg") {
+      c.run.friction_deg = number(a, v);
+    } else if (a == "--cohesion") {
+      c.run.cohesion = number(a, v);
+    } else if (a == "--time") {
+      c.run.duration = number(a, v);
+      bpcm::require(c.run.duration > 0.0 && c.run.duration <= 100.0,
+                    "block_on_incline: --time must be in (0, 100] s, got ", v);
+    } else if (a == "--csv") {
+      c.csv = v;
+    } else if (a == "--out") {
+      c.out = v;
+    } else {
+      bpcm::fail("block_on_incline: unknown option '", a, "' (see --help)");
+    }
+  }
+  if (c.csv.empty() && !c.out.empty()) c.csv = (fs::path(c.out) / "block_on_incline.csv").string();
+  return c;
+}
+
+template <int D>
+int run(const command_line& c) {
+  const incline::options& o = c.run;
+  const incline::prediction p = incline::predict(o);
+  std::printf(
+      "block_on_incline: %dD, slope %g deg, interface friction %g deg, cohesion %g Pa, "
+      "block %g m, t = %g s\n",
+      D, o.slope_deg, o.friction_deg, o.cohesion, o.size, o.duration);
+  std::printf(
+      "driving m g sin(theta) = %.6g N, resistance cj A + m g cos(theta) tan(phi) = %.6g N"
+      " -> %s\n",
+      p.driving, p.resistance,
+      p.holds() ? "holds" : "slides (brittle bond: frictional acceleration)");
+  std::optional<bpcm::csv_writer> csv;
+  if (!c.csv.empty()) {
+    const fs::path path(c.csv);
+    if (path.has_parent_path()) fs::create_directories(path.parent_path());
+    csv.emplace(path, std::vector<std::string>{"t", "s", "s_analytic"});
+  }
+  const incline::result r = incline::run<D>(o, [&](double t, double s) {
+    if (csv) csv->row({t, s, p.distance(t)});
+  });
+  const double expected = p.distance(r.time);
+  std::printf("steps %lld, dt = %.4g s, %zu block contacts at the end\n", r.steps, r.dt,
+              r.contacts);
+  if (expected > 0.0)
+    std::printf("s = %.6g m, analytic a t^2/2 = %.6g m (a = %.6g m/s^2), error %+.3f %%\n", r.s,
+                expected, p.frictional_acceleration, 100.0 * (r.s / expected - 1.0));
+  else
+    std::printf("s = %.6g m (expected to stay put)\n", r.s);
+  if (csv) std::printf("curve written to %s\n", c.csv.c_str());
+  std::printf("s=%.9g\n", r.s);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const command_line c = parse(argc, argv);
+    return c.run.dim == 2 ? run<2>(c) : run<3>(c);
+  } catch (const bpcm::error& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+}
