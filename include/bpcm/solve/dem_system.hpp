@@ -16,6 +16,15 @@
 ///
 /// Block nodes here are all prescribed (rigid boundaries moving at a given velocity); the
 /// reaction forces the particles exert are accumulated in block_nodes.f for output.
+///
+/// Periodic boundaries (`box`, detect/periodic.hpp) act on particle pairs along any subset of
+/// axes: a pair across a face carries the image offset of its second particle. Frozen particles
+/// (freeze(), LAMMPS `fix freeze`) never move but keep their velocities, which enter the contact
+/// dashpots; pairs of two frozen particles are not detected (LAMMPS `neigh_modify exclude`).
+///
+/// Threads: per-contact forces are written into one slot per contact, then every particle
+/// gathers its contacts in ascending contact order, so forces (and the whole run) are
+/// bit-identical for any number of threads (solve/parallel.hpp).
 
 #include <algorithm>
 #include <cmath>
@@ -31,11 +40,13 @@
 #include "bpcm/detect/candidates.hpp"
 #include "bpcm/detect/particle_block.hpp"
 #include "bpcm/detect/particle_pair.hpp"
+#include "bpcm/detect/periodic.hpp"
 #include "bpcm/detect/verlet.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/particle/particle_store.hpp"
 #include "bpcm/solve/contact_history.hpp"
 #include "bpcm/solve/damping.hpp"
+#include "bpcm/solve/parallel.hpp"
 #include "bpcm/solve/particle_integrator.hpp"
 #include "bpcm/solve/time_step.hpp"
 
@@ -51,6 +62,7 @@ struct active_contact {
   std::array<index, 3> nodes{no_index, no_index, no_index};  ///< block nodes (particle–block)
   std::array<double, 3> weights{0.0, 0.0, 0.0};
   int node_count = 0;
+  vec<D> shift = vec<D>::Zero();  ///< periodic image offset of particle b (pairs)
 };
 
 template <int D, class Law, damping_policy Damping = no_damping, class BroadPhase = brute_force>
@@ -71,6 +83,8 @@ class dem_system {
   /// Broad-phase candidates are reused until something moved more than half this skin
   /// (detect/verlet.hpp); 0 rebuilds them whenever anything moved.
   verlet_skin<D> skin{0.0};
+  /// Periodic axes for particles (none by default); set before the first step.
+  periodic_box<D> box;
   double time = 0.0;
 
   explicit dem_system(Damping d = Damping{}, BroadPhase b = BroadPhase{}) : damping(d), broad(b) {}
@@ -96,7 +110,18 @@ class dem_system {
     }
     facets_ = free_facets<D>(block_nodes.x, cells_);
     detected_ = false;
+    skin.invalidate();
     return first;
+  }
+
+  /// Freezes particle i where it is (LAMMPS `fix freeze`): it never moves, its velocities are
+  /// kept as given and enter the dashpots of its contacts; frozen pairs are not detected.
+  void freeze(index i) {
+    require(i >= 0 && i < particles.size(), "freeze: particle ", i, " does not exist (",
+            particles.size(), " particles)");
+    particles.fixed[i] = frozen_particle;
+    skin.invalidate();
+    detected_ = false;
   }
 
   /// Contact parameters between materials a and b (symmetric).
@@ -227,25 +252,57 @@ class dem_system {
   void step_with(const Damp& damp) {
     if (dt_ <= 0.0) use_stable_time_step();
     detect();
-    particles.clear_forces();
     block_nodes.clear_forces();
-    for (index i = 0; i < particles.size(); ++i)
-      if (!particles.fixed[i]) particles.f[i] += particles.m[i] * gravity;
+    const auto nc = static_cast<std::ptrdiff_t>(contacts_.size());
     forces_.resize(contacts_.size());
-    for (std::size_t i = 0; i < contacts_.size(); ++i) {
-      const active_contact<D>& c = contacts_[i];
+    torque_.resize(2 * contacts_.size());
+    // 1. Every contact on its own: kinematics, law, the torques on both particles.
+    BPCM_PARALLEL_FOR
+    for (std::ptrdiff_t i = 0; i < nc; ++i) {
+      const active_contact<D>& c = contacts_[static_cast<std::size_t>(i)];
       const params& p = params_of(c);
       contact_kinematics<D> k = kinematics(c, dt_);
       if constexpr (contact_damping_policy<Damp>)
         k.normal_dashpot =
             damp.normal_dashpot(Law::template stiffness<D>(p, k).normal, k.reduced_mass, dt_);
-      forces_[i] = Law::template force<D>(p, history_.state(static_cast<index>(i)), k);
+      const contact_force<D> f =
+          Law::template force<D>(p, history_.state(static_cast<index>(i)), k);
+      forces_[static_cast<std::size_t>(i)] = f;
+      // Slot 2i: the particle that takes +F (pair: b, at its image; particle–block: the
+      // particle); slot 2i + 1: particle a of a pair, which takes −F.
       if (c.key.kind == contact_kind::particle_block) {
-        apply_particle_block_force<D>(particles, c.key.a, block_nodes, c.nodes, c.weights,
-                                      c.node_count, c.point, forces_[i].force);
+        torque_[2 * i] = dimension<D>::torque(c.point - particles.x[c.key.a], f.force);
       } else {
-        apply_particle_pair_force<D>(particles, c.key.a, c.key.b, c.point, forces_[i].force);
+        torque_[2 * i] = dimension<D>::torque(c.point - (particles.x[c.key.b] + c.shift), f.force);
+        torque_[2 * i + 1] =
+            dimension<D>::torque(c.point - particles.x[c.key.a], (-f.force).eval());
       }
+    }
+    // 2. Every particle gathers gravity and its contacts in ascending contact order.
+    const index np = particles.size();
+    BPCM_PARALLEL_FOR
+    for (index q = 0; q < np; ++q) {
+      vec<D> f = particles.fixed[q] ? vec<D>::Zero() : (particles.m[q] * gravity).eval();
+      angular<D> t = dimension<D>::zero_angular();
+      for (index e = by_particle_offset_[q]; e < by_particle_offset_[q + 1]; ++e) {
+        const index slot = by_particle_[static_cast<std::size_t>(e)];
+        const contact_force<D>& cf = forces_[static_cast<std::size_t>(slot >> 1)];
+        if (slot & 1) {
+          f += -cf.force;
+        } else {
+          f += cf.force;
+        }
+        t += torque_[static_cast<std::size_t>(slot)];
+      }
+      particles.f[q] = f;
+      particles.torque[q] = t;
+    }
+    // 3. Reactions on the block nodes, in contact order (serial: nodes are shared).
+    for (std::size_t i = 0; i < contacts_.size(); ++i) {
+      const active_contact<D>& c = contacts_[i];
+      if (c.key.kind != contact_kind::particle_block) continue;
+      for (int j = 0; j < c.node_count; ++j)
+        block_nodes.f[c.nodes[j]] -= c.weights[j] * forces_[i].force;
     }
     leapfrog_particles<D>(particles, dt_, damp, lock_rotation, kick_);
     kick_ = 1.0;
@@ -316,8 +373,8 @@ class dem_system {
       const index a = c.key.a, b = c.key.b;
       const vec<D> va =
           particles.v[a] + dimension<D>::spin_velocity(particles.w[a], c.point - particles.x[a]);
-      const vec<D> vb =
-          particles.v[b] + dimension<D>::spin_velocity(particles.w[b], c.point - particles.x[b]);
+      const vec<D> vb = particles.v[b] + dimension<D>::spin_velocity(
+                                             particles.w[b], c.point - (particles.x[b] + c.shift));
       k.du = (vb - va) * dt;
       k.radius_1 = particles.r[a];
       k.radius_2 = particles.r[b];
@@ -333,20 +390,52 @@ class dem_system {
     return k;
   }
 
-  void detect() {
+  /// Broad phase (with periodic images) when the Verlet skin says so; pairs of frozen
+  /// particles are dropped there.
+  void find_candidates() {
+    const double margin = skin.margin(contact_tolerance);
+    if (box.any())
+      for (auto& x : particles.x) box.wrap(x);
     facet_boxes<D>(block_nodes.x, facets_, boxes_);
-    broad.find(span_of<vec<D>>(particles.x), span_of<double>(particles.r), span_of<aabb<D>>(boxes_),
-               contact_tolerance, candidates_);
-    particle_pair_contacts<D>(particles.x, particles.r, candidates_.particle_particle,
-                              contact_tolerance, pairs_);
+    const auto keep = [this](index a, index b) {
+      return !(particles.fixed[a] == frozen_particle && particles.fixed[b] == frozen_particle);
+    };
+    if (box.any()) {
+      double r_max = 0.0;
+      for (double r : particles.r) r_max = std::max(r_max, r);
+      images_.build(box, particles.x, particles.r, 2.0 * (r_max + margin));
+      broad.find(span_of<vec<D>>(images_.centres()), span_of<double>(images_.radii()),
+                 span_of<aabb<D>>(boxes_), margin, candidates_);
+      images_.map(candidates_.particle_particle, pair_candidates_, keep);
+      // Blocks are not periodic: only the real particles meet them.
+      const index n = particles.size();
+      std::erase_if(candidates_.particle_facet,
+                    [n](const std::pair<index, index>& c) { return c.first >= n; });
+    } else {
+      broad.find(span_of<vec<D>>(particles.x), span_of<double>(particles.r),
+                 span_of<aabb<D>>(boxes_), margin, candidates_);
+      pair_candidates_.clear();
+      for (const auto& [a, b] : candidates_.particle_particle)
+        if (keep(a, b)) pair_candidates_.push_back({a, b, vec<D>::Zero()});
+    }
+    skin.rebuilt(particles.x, block_nodes.x);
+  }
+
+  void detect() {
+    if (skin.needs_rebuild(particles.x, block_nodes.x)) find_candidates();
+    contacts_.clear();
+    for (const auto& pc : pair_candidates_) {
+      const vec<D> xb = particles.x[pc.b] + pc.shift;
+      if (auto hit = particle_particle<D>(particles.x[pc.a], particles.r[pc.a], xb,
+                                          particles.r[pc.b], contact_tolerance)) {
+        active_contact<D> c{
+            {pc.a, pc.b, contact_kind::particle_particle}, hit->normal, hit->point, -hit->gap};
+        c.shift = pc.shift;
+        contacts_.push_back(c);
+      }
+    }
     particle_block_contacts<D>(particles.x, particles.r, block_nodes.x, facets_,
                                candidates_.particle_facet, contact_tolerance, block_hits_);
-    contacts_.clear();
-    for (const auto& pc : pairs_)
-      contacts_.push_back({{pc.a, pc.b, contact_kind::particle_particle},
-                           pc.hit.normal,
-                           pc.hit.point,
-                           -pc.hit.gap});
     if constexpr (bonding_contact_law<Law, D>) add_intact_bonds();
     for (const auto& bc : block_hits_) {
       active_contact<D> c{{bc.particle, bc.cell, contact_kind::particle_block},
@@ -358,12 +447,42 @@ class dem_system {
       c.node_count = bc.hit.node_count;
       contacts_.push_back(c);
     }
-    std::sort(contacts_.begin(), contacts_.end(),
-              [](const active_contact<D>& x, const active_contact<D>& y) { return x.key < y.key; });
+    const auto by_key = [](const active_contact<D>& x, const active_contact<D>& y) {
+      return x.key < y.key;
+    };
+    if (!std::is_sorted(contacts_.begin(), contacts_.end(), by_key))
+      std::sort(contacts_.begin(), contacts_.end(), by_key);
     keys_.clear();
     for (const auto& c : contacts_) keys_.push_back(c.key);
     history_.merge(keys_);
+    index_contacts_by_particle();
     detected_ = true;
+  }
+
+  /// CSR lists of the contacts of every particle, ascending (the fixed gather order); entry
+  /// 2c takes +F of contact c, entry 2c + 1 (particle a of a pair) takes −F.
+  void index_contacts_by_particle() {
+    const auto n = static_cast<std::size_t>(particles.size());
+    by_particle_offset_.assign(n + 1, 0);
+    for (const auto& c : contacts_) {
+      ++by_particle_offset_[static_cast<std::size_t>(c.key.a) + 1];
+      if (c.key.kind != contact_kind::particle_block)
+        ++by_particle_offset_[static_cast<std::size_t>(c.key.b) + 1];
+    }
+    for (std::size_t i = 1; i <= n; ++i) by_particle_offset_[i] += by_particle_offset_[i - 1];
+    by_particle_.resize(static_cast<std::size_t>(by_particle_offset_[n]));
+    fill_.assign(by_particle_offset_.begin(), by_particle_offset_.end() - 1);
+    for (std::size_t i = 0; i < contacts_.size(); ++i) {
+      const active_contact<D>& c = contacts_[i];
+      const auto slot = static_cast<index>(2 * i);
+      if (c.key.kind == contact_kind::particle_block) {
+        by_particle_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(c.key.a)]++)] = slot;
+      } else {
+        by_particle_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(c.key.a)]++)] =
+            slot + 1;
+        by_particle_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(c.key.b)]++)] = slot;
+      }
+    }
   }
 
   /// Bonded pairs that the geometric detection did not find (they are apart but still held).
@@ -401,11 +520,14 @@ class dem_system {
   std::vector<facet<D>> facets_;
   std::vector<aabb<D>> boxes_;
   candidate_pairs<D> candidates_;
-  std::vector<particle_pair_contact<D>> pairs_;
   std::vector<particle_block_contact<D>> block_hits_;
   std::vector<active_contact<D>> contacts_;
   std::vector<contact_key> keys_;
   std::vector<contact_force<D>> forces_;
+  std::vector<angular<D>> torque_;  // two slots per contact (see step_with)
+  std::vector<index> by_particle_offset_, by_particle_, fill_;
+  periodic_images<D> images_;
+  std::vector<periodic_pair<D>> pair_candidates_;
   contact_history<state> history_;
 };
 

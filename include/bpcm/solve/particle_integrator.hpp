@@ -10,19 +10,31 @@
 /// holds without a gyroscopic term). The damping policy acts per component. `kick` scales the
 /// velocity update: ½ on the first step from rest (v^{½} = v^0 + ½Δt a^0), 1 otherwise, so a
 /// particle released at rest follows s = ½at² exactly under a constant force.
-/// Fixed particles keep their prescribed velocities and are only moved. With `lock_rotation`
-/// the angular velocity stays zero (the paper's runs "without rotation").
+/// Fixed particles keep their prescribed velocities and are only moved; frozen particles
+/// (fixed[i] == frozen_particle, LAMMPS `fix freeze`) keep their velocities too but never move:
+/// the velocities still enter the contact dashpots, as in LAMMPS. With `lock_rotation` the
+/// angular velocity stays zero (the paper's runs "without rotation"). Each particle is updated
+/// on its own, so the loop is shared between threads (solve/parallel.hpp).
+
+#include <cstdint>
 
 #include "bpcm/core/concepts.hpp"
 #include "bpcm/particle/particle_store.hpp"
+#include "bpcm/solve/parallel.hpp"
 
 namespace bpcm {
+
+/// Value of particle_store::fixed for a frozen particle: velocity kept, position never moved.
+inline constexpr std::uint8_t frozen_particle = 2;
 
 template <int D, damping_policy Damping>
 void leapfrog_particles(particle_store<D>& ps, double dt, const Damping& damping,
                         bool lock_rotation, double kick = 1.0) {
   const double h = kick * dt;
-  for (index i = 0; i < ps.size(); ++i) {
+  const index n = ps.size();
+  BPCM_PARALLEL_FOR
+  for (index i = 0; i < n; ++i) {
+    if (ps.fixed[i] == frozen_particle) continue;
     if (!ps.fixed[i]) {
       const double inv_m = 1.0 / ps.m[i];
       for (int k = 0; k < D; ++k) ps.v[i][k] += h * damping.damp(ps.f[i][k], ps.v[i][k]) * inv_m;
