@@ -1,0 +1,234 @@
+#pragma once
+// What the two landslide examples (rsa_slope, bedding_slope) share: the command line, meshes of
+// mapped quadrilaterals / hexahedra, and the run loop with frames, monitors, progress and the
+// closing line `max_displacement=<m> particles=<n> blocks=<n> time=<s>`.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
+#include "bpcm/core/error.hpp"
+#include "bpcm/core/mesh.hpp"
+#include "bpcm/io/model_output.hpp"
+#include "bpcm/io/progress.hpp"
+#include "bpcm/mesh/structured.hpp"
+
+namespace landslide {
+
+namespace fs = std::filesystem;
+
+struct options {
+  std::string scale = "small";
+  std::optional<double> time;  ///< simulated seconds (default: per scale)
+  fs::path out;
+  int frames = 20;
+  int threads = 1;  ///< OpenMP threads (1: the 2-core machines these run on are shared)
+  int dim = 2;
+  bool plots = true;
+};
+
+inline double number(const std::string& program, const std::string& option,
+                     const std::string& text) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  bpcm::require(used == text.size() && used > 0 && std::isfinite(v), program, ": option ", option,
+                " needs a number, got '", text, "'");
+  return v;
+}
+
+/// Parses `[--scale small|paper] [--time S] [--out DIR] [--frames N] [--threads N]
+/// [--no-plots]` and, if `with_dim`, `[--dim 2|3]`.
+inline options parse(const std::string& program, int argc, char** argv, bool with_dim) {
+  options o;
+  o.out = fs::path("out") / program;
+  std::string usage = "usage: ";
+  usage += program;
+  usage += " [--scale small|paper] [--time SECONDS] [--out DIR] [--frames N] [--threads N]";
+  usage += " [--no-plots]";
+  if (with_dim) usage += " [--dim 2|3]";
+  for (int i = 1; i < argc; ++i) {
+    const std::string option = argv[i];
+    if (option == "--help" || option == "-h") {
+      std::cout << usage << '\n';
+      std::exit(0);
+    }
+    if (option == "--no-plots") {
+      o.plots = false;
+      continue;
+    }
+    const bool known = option == "--scale" || option == "--time" || option == "--out" ||
+                       option == "--frames" || option == "--threads" ||
+                       (with_dim && option == "--dim");
+    bpcm::require(known, program, ": unknown option '", option, "' (", usage, ")");
+    bpcm::require(i + 1 < argc, program, ": option ", option, " needs a value");
+    const std::string value = argv[++i];
+    if (option == "--scale") {
+      bpcm::require(value == "small" || value == "paper", program,
+                    ": --scale must be small or paper, got '", value, "'");
+      o.scale = value;
+    } else if (option == "--time") {
+      o.time = number(program, option, value);
+      bpcm::require(*o.time > 0.0, program, ": --time must be > 0, got ", *o.time);
+    } else if (option == "--out") {
+      o.out = value;
+    } else if (option == "--frames") {
+      const double f = number(program, option, value);
+      bpcm::require(f >= 1 && f == std::floor(f), program,
+                    ": --frames must be a positive integer, got ", value);
+      o.frames = static_cast<int>(f);
+    } else if (option == "--threads") {
+      const double t = number(program, option, value);
+      bpcm::require(t >= 1 && t == std::floor(t), program,
+                    ": --threads must be a positive integer, got ", value);
+      o.threads = static_cast<int>(t);
+    } else {
+      const double d = number(program, option, value);
+      bpcm::require(d == 2 || d == 3, program, ": --dim must be 2 or 3, got ", value);
+      o.dim = static_cast<int>(d);
+    }
+  }
+#if defined(_OPENMP)
+  omp_set_num_threads(o.threads);
+#endif
+  return o;
+}
+
+/// A structured mesh of the convex quadrilateral c0 c1 c2 c3 (counter-clockwise), nx × ny
+/// cells of two triangles, by the bilinear map of the unit square.
+inline bpcm::simplex_mesh<2> quad_mesh(const std::array<bpcm::vec<2>, 4>& c, int nx, int ny) {
+  auto m = bpcm::structured_rectangle(bpcm::vec<2>(0, 0), bpcm::vec<2>(1, 1), nx, ny);
+  for (auto& p : m.nodes) {
+    const double s = p.x(), t = p.y();
+    p = (1 - s) * (1 - t) * c[0] + s * (1 - t) * c[1] + s * t * c[2] + (1 - s) * t * c[3];
+  }
+  return m;
+}
+
+/// The 2D quadrilateral extruded over z ∈ [z0, z1]: a structured tet4 mesh.
+inline bpcm::simplex_mesh<3> extruded_quad_mesh(const std::array<bpcm::vec<2>, 4>& c, double z0,
+                                                double z1, int nx, int ny, int nz) {
+  auto m = bpcm::structured_box(bpcm::vec<3>(0, 0, 0), bpcm::vec<3>(1, 1, 1), nx, ny, nz);
+  for (auto& p : m.nodes) {
+    const double s = p.x(), t = p.y(), w = p.z();
+    const bpcm::vec<2> q =
+        (1 - s) * (1 - t) * c[0] + s * (1 - t) * c[1] + s * t * c[2] + (1 - s) * t * c[3];
+    p = bpcm::vec<3>(q.x(), q.y(), z0 + w * (z1 - z0));
+  }
+  return m;
+}
+
+/// Largest displacement of any block node of a free body or any particle.
+template <class Model>
+double max_displacement(const Model& m, bpcm::index first_free_node = 0) {
+  double d = 0.0;
+  for (bpcm::index i = first_free_node; i < m.blocks.nodes.size(); ++i)
+    d = std::max(d, (m.blocks.nodes.x[i] - m.blocks.nodes.x0[i]).norm());
+  for (bpcm::index i = 0; i < m.particles.size(); ++i)
+    d = std::max(d, (m.particles.x[i] - m.particle_x0[i]).norm());
+  return d;
+}
+
+/// Throws if any position or velocity is not finite (a blown-up run must not pass as a result).
+template <class Model>
+void require_finite(const Model& m) {
+  for (bpcm::index i = 0; i < m.blocks.nodes.size(); ++i)
+    bpcm::require(m.blocks.nodes.x[i].allFinite() && m.blocks.nodes.v[i].allFinite(), "block node ",
+                  i, " has a non-finite position or velocity at t = ", m.time);
+  for (bpcm::index i = 0; i < m.particles.size(); ++i)
+    bpcm::require(m.particles.x[i].allFinite() && m.particles.v[i].allFinite(), "particle ", i,
+                  " has a non-finite position or velocity at t = ", m.time);
+}
+
+/// Out of line: inlined into the stepping loop, GCC 12 reports a false -Wrestrict in the string
+/// concatenation of progress::update.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wrestrict"
+#endif
+[[gnu::noinline]] inline void report(bpcm::progress& bar, double time, double end, long long steps,
+                                     long long particles) {
+  bar.update(time, end, steps, particles);
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
+struct monitor_point {
+  std::string label;
+  bpcm::index node;
+};
+
+/// Runs `m` to `t_end` writing `frames` frames (plus one at the start), the monitors
+/// `points.csv` (monitor points) and `globals.csv` every `monitor_interval`, a progress line, and
+/// (if `plots`) the PNGs through scripts/plot_frames.py. Returns the mass before and after.
+template <class Model>
+std::pair<double, double> run(Model& m, const std::string& name, const options& o, double t_end,
+                              double monitor_interval, const std::vector<monitor_point>& points) {
+  fs::create_directories(o.out);
+  bpcm::model_frames frames(o.out, name);
+  bpcm::bond_tracker bonds;
+  bonds(m);
+  bpcm::global_monitor globals(o.out / "globals.csv", &bonds);
+  std::vector<bpcm::index> nodes;
+  std::vector<std::string> labels;
+  for (const auto& p : points) {
+    nodes.push_back(p.node);
+    labels.push_back(p.label);
+  }
+  bpcm::point_monitor monitor(o.out / "points.csv", nodes, labels, Model::D);
+  const double mass0 = m.total_mass();
+  frames(m);
+  globals(m);
+  monitor(m);
+  bpcm::progress bar(name);
+  auto show_progress = [&](const Model& s) {
+    report(bar, s.time, t_end, s.step_count, static_cast<long long>(s.particles.size()));
+  };
+  const double frame_interval = t_end / o.frames;
+  m.run_until(t_end, bonds, bpcm::every(frame_interval, frames, frame_interval),
+              bpcm::every(monitor_interval, globals, monitor_interval),
+              bpcm::every(monitor_interval, monitor, monitor_interval), show_progress);
+  bar.finish(m.time, t_end, m.step_count, static_cast<long long>(m.particles.size()));
+  require_finite(m);
+  const double mass1 = m.total_mass();
+  if (o.plots) {
+    const std::string command = std::string("/usr/bin/python3 \"") + BPCM_SCRIPTS_DIR +
+                                "/plot_frames.py\" \"" + o.out.string() + "\" --prefix " + name +
+                                " >/dev/null";
+    if (std::system(command.c_str()) != 0)
+      std::fprintf(stderr, "%s: the PNGs were not made (needs /usr/bin/python3 with matplotlib)\n",
+                   name.c_str());
+  }
+  std::printf("frames=%zu pvd=%s\n", frames.frames(), frames.pvd().string().c_str());
+  std::printf("mass_initial=%.17g mass_final=%.17g relative_mass_change=%.3g\n", mass0, mass1,
+              std::abs(mass1 - mass0) / mass0);
+  std::printf("replaced_elements=%zu broken_bonds=%zu\n", m.replacements.size(), bonds.broken());
+  return {mass0, mass1};
+}
+
+/// The closing line of both examples; `blocks` is what the example counts as a block (rock
+/// bodies in rsa_slope, live elements of the slide body in bedding_slope).
+template <class Model>
+void print_last_line(const Model& m, bpcm::index first_free_node, long long blocks) {
+  std::printf("max_displacement=%.6g particles=%lld blocks=%lld time=%.4g\n",
+              max_displacement(m, first_free_node), static_cast<long long>(m.particles.size()),
+              blocks, m.time);
+}
+
+}  // namespace landslide

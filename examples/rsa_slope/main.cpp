@@ -1,0 +1,47 @@
+// The rock–soil aggregate slope (seed paper §4.3, Figs. 9–11): rock blocks embedded in bonded
+// soil particles slide down a fixed bed. See docs/examples/rsa_slope.md.
+//
+//   rsa_slope [--scale small|paper] [--time SECONDS] [--out DIR] [--frames N] [--threads N]
+//             [--no-plots]
+//
+// Writes ParaView frames (rsa_slope.pvd), points.csv (P1–P3), globals.csv and PNGs into DIR and
+// ends with `max_displacement=<m> particles=<n> blocks=<n> time=<s>`.
+
+#include <cstdio>
+#include <exception>
+
+#include "rsa_scene.hpp"
+
+int main(int argc, char** argv) {
+  try {
+    const landslide::options o = landslide::parse("rsa_slope", argc, argv, false);
+    const bool paper = o.scale == "paper";
+    const rsa::geometry g = paper ? rsa::paper() : rsa::small();
+    // The paper runs 600 s; the small case a shortened 6 s (the start of the slide).
+    const double t_end = o.time.value_or(paper ? 600.0 : 6.0);
+    rsa::model m(g.seed);
+    const rsa::scene s = rsa::build(m, g);
+    std::printf(
+        "rsa_slope: H = %g m, %lld particles (mean radius %.3g m), %zu blocks, %lld tri3, "
+        "%zu bonds\n",
+        g.height, static_cast<long long>(m.particles.size()), s.mean_radius, s.rock_bodies.size(),
+        static_cast<long long>(m.blocks.elements.size()) -
+            static_cast<long long>(m.blocks.bodies[0].element_count +
+                                   m.blocks.bodies[1].element_count +
+                                   m.blocks.bodies[2].element_count),
+        s.bonds);
+    m.use_stable_time_step();
+    // Gravity is brought on with local damping before the clock starts (a layer placed at
+    // rest, not dropped): 0.3 s of damped steps.
+    m.settle(0.3, 0.8);
+    std::printf("rsa_slope: time step %.3g s, %zu bonds intact after settling\n", m.time_step(),
+                static_cast<std::size_t>(m.particle_history().size()));
+    landslide::run(m, "rsa_slope", o, t_end, t_end / 200.0, s.monitors);
+    landslide::print_last_line(m, s.first_free_node, static_cast<long long>(s.rock_bodies.size()));
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    std::fflush(stdout);
+    return 2;
+  }
+}
