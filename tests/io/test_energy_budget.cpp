@@ -1,0 +1,129 @@
+#include <doctest/doctest.h>
+
+#include <bpcm/block.hpp>
+#include <bpcm/law.hpp>
+#include <bpcm/mesh/structured.hpp>
+#include <bpcm/solve/energy.hpp>
+#include <bpcm/solve/model.hpp>
+#include <numbers>
+
+using namespace bpcm;
+
+namespace {
+template <int D>
+struct elastic_config {
+  static constexpr int dim = D;
+  using element = std::conditional_t<D == 2, tri3, tet4>;
+  using block_law = linear_elastic;
+  using contact_law = brittle_mohr_coulomb;
+  using generation = single_particle;
+};
+}  // namespace
+
+TEST_CASE_TEMPLATE("a free elastic block vibrating and spinning: the budget closes to 0.1 %", T,
+                   std::integral_constant<int, 2>, std::integral_constant<int, 3>) {
+  constexpr int D = T::value;
+  model<elastic_config<D>> m;
+  const linear_elastic::params ep{elastic_moduli::from_young_poisson(1e7, 0.3)};
+  if constexpr (D == 2) {
+    m.add_block(structured_rectangle(vec<2>(0, 0), vec<2>(1, 0.5), 6, 3), {2000.0, ep}, 0);
+  } else {
+    m.add_block(structured_box(vec<3>(0, 0, 0), vec<3>(1, 0.5, 0.5), 3, 2, 2), {2000.0, ep}, 0);
+  }
+  // A stretching and spinning velocity field: the block vibrates while it rotates and drifts.
+  for (bpcm::index i = 0; i < m.blocks.nodes.size(); ++i) {
+    const vec<D>& x = m.blocks.nodes.x[i];
+    vec<D> v = vec<D>::Zero();
+    v[0] = 0.2 * (x[0] - 0.5) - 0.3 * x[1];
+    v[1] = 0.3 * (x[0] - 0.5) + 0.2;
+    m.blocks.nodes.v[i] = v;
+  }
+  m.use_stable_time_step();
+  energy_budget<D> budget(50);
+  double worst = 0.0, peak_strain = 0.0;
+  auto track = [&](const auto&) {
+    worst = std::max(worst, std::abs(budget.current().residual));
+    peak_strain = std::max(peak_strain, budget.current().strain);
+  };
+  m.run_until(0.4, budget, track);
+  const double scale = budget.scale();
+  INFO("steps ", m.step_count, ", worst residual ", worst, " J of scale ", scale,
+       " J, peak strain energy ", peak_strain, " J, block dissipation ",
+       budget.current().block_dissipation, " J");
+  CHECK(m.step_count > 300);
+  CHECK(peak_strain > 0.05 * scale);  // energy really moves between kinetic and strain
+  CHECK(worst < 1e-3 * scale);
+  CHECK(std::abs(budget.current().block_dissipation) < 1e-3 * scale);
+  CHECK(std::abs(budget.current().work_contacts) < 1e-12 * scale);  // no contact
+  CHECK(budget.rows.size() > 5);
+}
+
+TEST_CASE(
+    "a block sliding down a rough incline: the budget closes to 1 % and friction takes "
+    "mu N s") {
+  // The incline of tests/couple/test_model.cpp: a fixed bed and a block on it, rotated by θ.
+  const double theta = 30.0 * std::numbers::pi / 180.0, phi = 20.0, g = 9.81;
+  model<elastic_config<2>> m;
+  const linear_elastic::params ep{elastic_moduli::from_young_poisson(1e8, 0.25)};
+  auto bed = structured_rectangle(vec<2>(-2, -0.5), vec<2>(6, 0), 16, 1);
+  auto top = structured_rectangle(vec<2>(0, 0), vec<2>(0.5, 0.5), 2, 2);
+  const Eigen::Rotation2Dd rot(-theta);
+  for (auto& x : bed.nodes) x = rot * x;
+  for (auto& x : top.nodes) x = rot * x;
+  m.fix_body(m.add_block(bed, {2500.0, ep}, 0));
+  const bpcm::index block = m.add_block(top, {2500.0, ep}, 1);
+  contact_material interface;
+  interface.young = 1e8;
+  interface.poisson = 0.25;
+  interface.friction_deg = phi;
+  for (auto [a, b] : {std::pair{0, 1}, std::pair{0, 0}, std::pair{1, 1}})
+    m.set_contact(a, b, brittle_mohr_coulomb::from(interface));
+  m.set_gravity(vec<2>(0, -g));
+  m.use_stable_time_step();
+  m.settle(0.05);
+  const bpcm::index corner = m.blocks.bodies[block].first_node;
+  const vec<2> start = m.blocks.nodes.x[corner];
+  energy_budget<2> budget(100);
+  m.run_until(0.5, budget);
+  const vec<2> down(std::cos(theta), -std::sin(theta));
+  const double s = (m.blocks.nodes.x[corner] - start).dot(down);
+  const double mass = 2500.0 * 0.25;
+  const double friction = std::tan(phi * std::numbers::pi / 180.0) * mass * g * std::cos(theta) * s;
+  const energy_row& r = budget.current();
+  INFO("slid ", s, " m; friction mu N s = ", friction, " J, taken by contacts ", -r.work_contacts,
+       " J; residual ", r.residual, " J of scale ", budget.scale(), " J; potential drop ",
+       budget.initial().potential - r.potential, " J, kinetic ", r.kinetic_translation, " J");
+  CHECK(s > 0.1);
+  CHECK(std::abs(r.residual) < 0.01 * budget.scale());
+  CHECK(std::abs(-r.work_contacts / friction - 1.0) < 0.01);
+  CHECK(r.work_supports == doctest::Approx(0.0));  // the bed is held at rest: no work
+}
+
+TEST_CASE("a frictionless elastic particle impact gives back what the contact took") {
+  model<elastic_config<2>> m;
+  contact_material c;
+  c.young = 1e7;
+  c.poisson = 0.25;
+  c.friction_deg = 0;
+  m.set_contact(0, 0, brittle_mohr_coulomb::from(c));
+  m.add_particle(vec<2>(0, 0), 0.1, 2000.0, 0);
+  m.add_particle(vec<2>(0.25, 0.02), 0.1, 2000.0, 0);
+  m.particles.v[1] = vec<2>(-1.0, 0.0);
+  m.particles.prescribe(0, vec<2>::Zero());
+  m.use_stable_time_step();
+  energy_budget<2> budget(0);
+  double took = 0.0;
+  auto track = [&](const auto&) { took = std::max(took, -budget.current().work_contacts); };
+  m.run_until(0.2, budget, track);
+  const energy_row& r = budget.current();
+  INFO("kinetic before ", budget.initial().kinetic_translation, " J, after ",
+       r.kinetic_translation + r.kinetic_rotation, " J, contacts took at most ", took,
+       " J and keep ", -r.work_contacts, " J");
+  CHECK(m.particle_contacts().empty());  // the particles have separated
+  CHECK(took > 0.3 * budget.initial().kinetic_translation);
+  // Leap-frog's discrete impact (partial first and last steps) loses a fraction of a percent.
+  CHECK(std::abs(r.work_contacts) < 5e-3 * budget.initial().kinetic_translation);
+  CHECK(r.kinetic_translation + r.kinetic_rotation ==
+        doctest::Approx(budget.initial().kinetic_translation + r.work_contacts).epsilon(1e-9));
+  CHECK(std::abs(r.residual) < 1e-3 * budget.scale());
+}
