@@ -7,8 +7,9 @@ if(OpenMP_CXX_FOUND)
   target_link_libraries(uniaxial_compression PRIVATE OpenMP::OpenMP_CXX)
 endif()
 
-# The command-line contract: a small run ends with `peak_stress=<Pa>` near 14.5 MPa, and an
-# unknown option is rejected with a bpcm: message.
+# The command-line contract: a small run (single-particle replacement by default) ends with
+# `peak_stress=<Pa>` near 14.5 MPa, and an unknown option or replacement is rejected with a bpcm:
+# message.
 if(BPCM_BUILD_TESTS)
   add_test(NAME example_uniaxial_compression
            COMMAND uniaxial_compression --elements 200
@@ -20,5 +21,10 @@ if(BPCM_BUILD_TESTS)
            COMMAND uniaxial_compression --frobnicate 1)
   set_tests_properties(example_uniaxial_compression_bad_option PROPERTIES
     PASS_REGULAR_EXPRESSION "bpcm: uniaxial_compression: unknown option '--frobnicate'"
+    LABELS "example;no_sanitize")
+  add_test(NAME example_uniaxial_compression_bad_replace
+           COMMAND uniaxial_compression --replace some)
+  set_tests_properties(example_uniaxial_compression_bad_replace PROPERTIES
+    PASS_REGULAR_EXPRESSION "bpcm: uniaxial_compression: --replace must be single, cluster or none, got 'some'"
     LABELS "example;no_sanitize")
 endif()

@@ -4,11 +4,17 @@
 //   uniaxial_compression [--dim 2|3] [--cohesion 3e6] [--tension 1e6] [--friction-deg 45]
 //                        [--dilation-deg 10] [--youngs 30e9] [--poisson 0.25]
 //                        [--elements 7580] [--csv FILE] [--vtk DIR] [--plot FILE.png] [--out DIR]
-//                        [--platens smooth|rough]
+//                        [--platens smooth|rough] [--replace single|cluster|none] [--seed 1]
+//                        [--max-strain-factor 3]
 //
-// Prints progress, writes the CSV `axial_strain,axial_stress` (compression positive) and ends
-// with the line `peak_stress=<Pa>`.
+// Runs on bpcm::model<Config>: past the peak, elements whose strength has softened to zero are
+// replaced by one particle each (single, the default and the paper's choice), by a seeded random
+// cluster (cluster), or stay in the mesh (none). Prints progress, writes the CSV
+// `axial_strain,axial_stress` (compression positive) and ends with the line `peak_stress=<Pa>`.
+// With --out DIR it also writes DIR/final_elements.csv and DIR/final_particles.csv, the state at
+// the end (plot_failure.py draws them).
 
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -20,7 +26,7 @@
 
 #include "bpcm/io/csv.hpp"
 #include "bpcm/io/vtk.hpp"
-#include "uniaxial_compression.hpp"
+#include "uniaxial_model.hpp"
 
 namespace {
 
@@ -28,6 +34,7 @@ namespace fs = std::filesystem;
 
 struct command_line {
   uniaxial::options run;
+  uniaxial::model_options model;
   bool elements_given = false;
   std::optional<fs::path> csv, vtk, plot, out;
 };
@@ -52,7 +59,8 @@ command_line parse(int argc, char** argv) {
                                                {"--friction-deg", &c.run.friction_deg},
                                                {"--dilation-deg", &c.run.dilation_deg},
                                                {"--youngs", &c.run.youngs},
-                                               {"--poisson", &c.run.poisson}};
+                                               {"--poisson", &c.run.poisson},
+                                               {"--max-strain-factor", &c.run.max_strain_factor}};
   const std::map<std::string, std::optional<fs::path>*> paths{
       {"--csv", &c.csv}, {"--vtk", &c.vtk}, {"--plot", &c.plot}, {"--out", &c.out}};
   for (int i = 1; i < argc; ++i) {
@@ -61,7 +69,8 @@ command_line parse(int argc, char** argv) {
       std::cout << "usage: uniaxial_compression [--dim 2|3] [--cohesion 3e6] [--tension 1e6]\n"
                    "         [--friction-deg 45] [--dilation-deg 10] [--youngs 30e9]\n"
                    "         [--poisson 0.25] [--elements 7580] [--csv FILE] [--vtk DIR]\n"
-                   "         [--plot FILE.png] [--out DIR] [--platens smooth|rough]\n";
+                   "         [--plot FILE.png] [--out DIR] [--platens smooth|rough]\n"
+                   "         [--replace single|cluster|none] [--seed 1] [--max-strain-factor 3]\n";
       std::exit(0);
     }
     bpcm::require(i + 1 < argc, "uniaxial_compression: option ", option, " needs a value");
@@ -78,6 +87,13 @@ command_line parse(int argc, char** argv) {
       bpcm::require(value == "smooth" || value == "rough",
                     "uniaxial_compression: --platens must be smooth or rough, got '", value, "'");
       c.run.rough_platens = value == "rough";
+    } else if (option == "--replace") {
+      c.model.replace = uniaxial::replacement_from(value);
+    } else if (option == "--seed") {
+      const double n = number(option, value);
+      bpcm::require(n >= 0 && n == static_cast<double>(static_cast<std::uint64_t>(n)),
+                    "uniaxial_compression: --seed must be a non-negative integer, got ", value);
+      c.model.seed = static_cast<std::uint64_t>(n);
     } else if (option == "--elements") {
       const double n = number(option, value);
       bpcm::require(n >= 1 && n == static_cast<int>(n),
@@ -143,14 +159,53 @@ std::string python_with_matplotlib() {
   return {};
 }
 
-template <int D>
+/// The state at the end: each live element's nodes and plastic state, each particle.
+template <class Model>
+void write_final_state(const Model& m, const fs::path& dir) {
+  constexpr int D = Model::D;
+  std::vector<std::string> ecols;
+  for (int k = 0; k <= D; ++k)
+    for (int j = 0; j < D; ++j) {
+      char name[16];
+      std::snprintf(name, sizeof name, "x%d_%c", k, "xyz"[j]);
+      ecols.emplace_back(name);
+    }
+  ecols.insert(ecols.end(), {"shear_plastic_strain", "tensile_plastic_strain"});
+  bpcm::csv_writer elements(dir / "final_elements.csv", ecols);
+  const auto& b = m.blocks;
+  for (bpcm::index e = 0; e < b.elements.size(); ++e) {
+    if (!b.elements.alive[e]) continue;
+    std::vector<double> row;
+    for (bpcm::index n : b.elements.nodes[e])
+      for (int j = 0; j < D; ++j) row.push_back(b.nodes.x[n][j]);
+    row.push_back(b.elements.state[e].kappa_s);
+    row.push_back(b.elements.state[e].kappa_t);
+    elements.row(row);
+  }
+  std::vector<std::string> pcols;
+  for (int j = 0; j < D; ++j) pcols.emplace_back(1, "xyz"[j]);
+  pcols.insert(pcols.end(), {"radius", "origin_element"});
+  bpcm::csv_writer particles(dir / "final_particles.csv", pcols);
+  for (bpcm::index i = 0; i < m.particles.size(); ++i) {
+    std::vector<double> row;
+    for (int j = 0; j < D; ++j) row.push_back(m.particles.x[i][j]);
+    row.push_back(m.particles.r[i]);
+    row.push_back(static_cast<double>(m.particle_origin[i]));
+    particles.row(row);
+  }
+}
+
+template <int D, class Generation>
 int run(const command_line& c) {
   const uniaxial::options& o = c.run;
+  const char* mode = c.model.replace == uniaxial::replacement_mode::single    ? "single particle"
+                     : c.model.replace == uniaxial::replacement_mode::cluster ? "random cluster"
+                                                                              : "none";
   std::printf(
       "uniaxial_compression: %dD, E = %g Pa, nu = %g, c = %g Pa, sigma_t = %g Pa, "
-      "phi = %g deg, psi = %g deg, %s platens\n",
+      "phi = %g deg, psi = %g deg, %s platens, replacement: %s\n",
       D, o.youngs, o.poisson, o.cohesion, o.tension, o.friction_deg, o.dilation_deg,
-      o.rough_platens ? "rough" : "frictionless");
+      o.rough_platens ? "rough" : "frictionless", mode);
   (void)uniaxial::material(o);  // validates the material before any output file is created
   bpcm::csv_writer csv(*c.csv, {"axial_strain", "axial_stress"});
   std::optional<bpcm::vtk::pvd_series> series;
@@ -159,36 +214,45 @@ int run(const command_line& c) {
   int sample = 0, frame = 0;
   double peak_so_far = 0.0;
   const double analytic = uniaxial::analytical_ucs(o);
-  auto observe = [&](const auto& sys, double strain, double stress, bool last) {
+  auto observe = [&](const auto& m, double strain, double stress, bool last) {
     csv.row({strain, stress});
     peak_so_far = std::max(peak_so_far, stress);
     if (sample % 40 == 0 || last) {
       int failed = 0;
-      for (const auto& s : sys.elements.state)
+      for (const auto& s : m.blocks.elements.state)
         failed += (s.flags & uniaxial::law::shear_past) ? 1 : 0;
       std::printf(
           "  strain %.4e  stress %.4e Pa  (peak so far %.4e, analytic %.4e)  "
-          "%d elements yielded in shear\n",
-          strain, stress, peak_so_far, analytic, failed);
+          "%d elements yielded in shear, %zu replaced, %d particles\n",
+          strain, stress, peak_so_far, analytic, failed, m.replacements.size(),
+          static_cast<int>(m.particles.size()));
       std::fflush(stdout);
     }
     if (series && (sample % frame_every == 0 || last)) {
       char name[32];
       std::snprintf(name, sizeof name, "frame_%04d.vtu", frame++);
-      write_frame(sys, *c.vtk / name);
-      series->add(sys.time, *c.vtk / name);
+      write_frame(m.blocks, *c.vtk / name);
+      series->add(m.time, *c.vtk / name);
     }
     ++sample;
   };
-  const uniaxial::result r = uniaxial::run<D>(o, observe);
-  std::printf("elements: %d %s, steps: %ld, dt = %.4g s\n", r.elements, D == 2 ? "tri3" : "tet4",
-              r.steps, r.dt);
+  uniaxial::model_for<D, Generation> m(c.model.seed, bpcm::local_damping(o.damping));
+  const uniaxial::result r = uniaxial::run_model<D, Generation>(o, c.model, observe, &m);
+  std::printf("elements: %d %s, steps: %ld, first dt = %.4g s, last dt = %.4g s\n", r.elements,
+              D == 2 ? "tri3" : "tet4", r.steps, r.dt, m.time_step());
+  std::printf("replaced %zu elements by %d particles\n", m.replacements.size(),
+              static_cast<int>(m.particles.size()));
   std::printf(
       "peak %.6g Pa at axial strain %.4g; analytical 2c tan(45 + phi/2) = %.6g Pa "
       "(difference %+.2f %%)\n",
       r.peak_stress, r.peak_strain, r.analytical_peak,
       100.0 * (r.peak_stress / r.analytical_peak - 1.0));
   std::printf("curve written to %s\n", c.csv->string().c_str());
+  if (c.out) {
+    write_final_state(m, *c.out);
+    std::printf("final state written to %s/final_{elements,particles}.csv\n",
+                c.out->string().c_str());
+  }
   if (c.plot) {
     const std::string python = python_with_matplotlib();
     if (python.empty()) {
@@ -206,6 +270,13 @@ int run(const command_line& c) {
   }
   std::printf("peak_stress=%.9g\n", r.peak_stress);
   return 0;
+}
+
+template <int D>
+int run(const command_line& c) {
+  if (c.model.replace == uniaxial::replacement_mode::cluster)
+    return run<D, bpcm::random_cluster>(c);
+  return run<D, bpcm::single_particle>(c);
 }
 
 }  // namespace
