@@ -23,6 +23,15 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import EllipseCollection, PolyCollection  # noqa: E402
 
 
+def read(path):
+    """meshio.read, or None for a frame without points (meshio cannot read an empty piece)."""
+    with open(path, "rb") as f:
+        head = f.read(2048)
+    if b'NumberOfPoints="0"' in head:
+        return None
+    return meshio.read(path)
+
+
 def frame_files(folder, prefix, part):
     return sorted(glob.glob(os.path.join(folder, f"{prefix}_{part}_*.vtu")))
 
@@ -134,14 +143,14 @@ def main():
     step = max(1, int(np.ceil((len(blocks) - 1) / max(args.max_frames - 1, 1))))
     chosen = sorted(set(list(range(0, len(blocks), step)) + [len(blocks) - 1]))
     last_b = meshio.read(blocks[-1])
-    last_p = meshio.read(particles[-1]) if particles else None
+    last_p = read(particles[-1]) if particles else None
     vmax = max(1e-9, np.linalg.norm(np.asarray(last_b.point_data["displacement"]), axis=1).max())
     if last_p is not None and len(last_p.points):
         vmax = max(vmax, np.linalg.norm(np.asarray(last_p.point_data["displacement"]), axis=1).max())
     limits = args.range
     if limits is None:
         pts = np.asarray(last_b.points)[:, :2]
-        first_p = meshio.read(particles[0]) if particles else None
+        first_p = read(particles[0]) if particles else None
         sets = [pts] + [np.asarray(p.points)[:, :2] for p in (first_p, last_p)
                         if p is not None and len(p.points)]
         allp = np.concatenate(sets)
@@ -152,7 +161,7 @@ def main():
     for i in chosen:
         fig, ax = plt.subplots(figsize=(10, 4.2))
         b = meshio.read(blocks[i])
-        p = meshio.read(particles[i]) if i < len(particles) else None
+        p = read(particles[i]) if i < len(particles) else None
         sm = draw(ax, b, p, vmax, limits)
         fig.colorbar(sm, ax=ax, label="displacement (m)", shrink=0.8)
         title = f"{args.prefix}, frame {i}"

@@ -24,6 +24,11 @@
 #include "bpcm/io/progress.hpp"
 #include "bpcm/mesh/structured.hpp"
 
+// Where scripts/plot_frames.py lives (the examples' CMakeLists define it).
+#ifndef BPCM_SCRIPTS_DIR
+#define BPCM_SCRIPTS_DIR "scripts"
+#endif
+
 namespace landslide {
 
 namespace fs = std::filesystem;

@@ -51,6 +51,7 @@ struct geometry {
   /// κ of the block–block penalty springs (k_n = κ E/h). A numerical choice, not a material
   /// property: 0.1 in the small case keeps the rock-on-bed springs from setting the time step.
   double block_penalty = 1.0;
+  double porosity = 0.2;  ///< of the soil packing
 };
 
 /// The small case: H = 30 m, 3 blocks of 4 tri3, 800 particles (mean radius ≈ 0.33 m).
@@ -155,7 +156,7 @@ inline scene build(model& m, const geometry& g) {
   region.holes = holes;
   bpcm::packing_params pp;
   pp.count = g.particles;
-  pp.porosity = 0.2;
+  pp.porosity = g.porosity;
   pp.seed = g.seed;
   const auto pack = bpcm::pack_region<2>(region, pp, bpcm::pocm{});
   s.mean_radius = pack.mean_radius;

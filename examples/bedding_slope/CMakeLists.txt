@@ -1,0 +1,30 @@
+add_executable(bedding_slope main.cpp)
+target_link_libraries(bedding_slope PRIVATE bpcm::bpcm)
+target_compile_options(bedding_slope PRIVATE ${bpcm_warnings})
+target_compile_definitions(bedding_slope PRIVATE BPCM_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(bedding_slope PRIVATE OpenMP::OpenMP_CXX)
+endif()
+
+# The command-line contract on short runs without plots: the closing line, 2D and 3D; an
+# unknown option exits 2 with a bpcm: message. (Replacement, mass and repeatability are checked
+# by tests/io/test_landslide_scenes.cpp.)
+if(BPCM_BUILD_TESTS)
+  add_test(NAME example_bedding_slope
+           COMMAND bedding_slope --time 0.2 --frames 2 --no-plots
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/check)
+  set_tests_properties(example_bedding_slope PROPERTIES
+    PASS_REGULAR_EXPRESSION
+      "frames=3 [^\n]*\nmass_initial=[^\n]*\n[^\n]*\nmax_displacement=[0-9.e+-]+ particles=[0-9]+ blocks=[0-9]+ time=0\\.2\n$"
+    LABELS "example;no_sanitize")
+  add_test(NAME example_bedding_slope_3d
+           COMMAND bedding_slope --dim 3 --time 0.05 --frames 1 --no-plots
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/check_3d)
+  set_tests_properties(example_bedding_slope_3d PROPERTIES
+    PASS_REGULAR_EXPRESSION "max_displacement=[0-9.e+-]+ particles=[0-9]+ blocks=[0-9]+ time=0\\.05\n$"
+    LABELS "example;no_sanitize")
+  add_test(NAME example_bedding_slope_rejects_unknown COMMAND bedding_slope --frobnicate 1)
+  set_tests_properties(example_bedding_slope_rejects_unknown PROPERTIES
+    PASS_REGULAR_EXPRESSION "bpcm: bedding_slope: unknown option '--frobnicate'"
+    LABELS "example;no_sanitize")
+endif()

@@ -1,0 +1,61 @@
+// The bedding rock slope (seed paper §4.4, Figs. 12–13): a strain-softening slide body on a
+// rigid bedding plane breaks progressively into particles. See docs/examples/bedding_slope.md.
+//
+//   bedding_slope [--scale small|paper] [--time SECONDS] [--out DIR] [--frames N] [--threads N]
+//                 [--dim 2|3] [--no-plots]
+//
+// Writes ParaView frames (bedding_slope.pvd), points.csv (P1–P3), globals.csv and PNGs into DIR
+// and ends with `max_displacement=<m> particles=<n> blocks=<n> time=<s>` (blocks: live elements
+// of the slide body).
+
+#include <cstdio>
+#include <exception>
+
+#include "bedding_scene.hpp"
+
+namespace {
+
+template <int D>
+void run(const landslide::options& o) {
+  const bool paper = o.scale == "paper";
+  const bedding::geometry g =
+      D == 3 ? bedding::small_3d() : (paper ? bedding::paper() : bedding::small());
+  // The paper's slide lasts tens of seconds; the small cases run a shortened 8 s (2D) / 4 s (3D).
+  const double t_end = o.time.value_or(paper ? 60.0 : (D == 3 ? 4.0 : 8.0));
+  bedding::model<D> m(g.seed);
+  const bedding::scene s = bedding::build<D>(m, g);
+  const auto& body = m.blocks.bodies[s.body];
+  std::printf(
+      "bedding_slope: %dD, slide body of %lld elements, %d particles per failed block, "
+      "E = %g Pa, c = T = %g Pa\n",
+      D, static_cast<long long>(body.element_count), g.particles_per_block, g.young, g.cohesion);
+  m.use_stable_time_step();
+  // The body is placed at rest on the plane: gravity is brought on with local damping first.
+  m.settle(0.2, 0.8);
+  std::printf("bedding_slope: time step %.3g s\n", m.time_step());
+  landslide::run(m, "bedding_slope", o, t_end, t_end / 200.0, s.monitors);
+  long long live = 0;
+  for (auto e = body.first_element; e < body.first_element + body.element_count; ++e)
+    live += m.blocks.elements.alive[e] ? 1 : 0;
+  landslide::print_last_line(m, s.first_free_node, live);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const landslide::options o = landslide::parse("bedding_slope", argc, argv, true);
+    if (o.dim == 3) {
+      bpcm::require(o.scale == "small", "bedding_slope: --dim 3 has only the small scale, got '",
+                    o.scale, "'");
+      run<3>(o);
+    } else {
+      run<2>(o);
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fflush(stdout);
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+}
