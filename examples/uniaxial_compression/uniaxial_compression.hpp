@@ -6,8 +6,9 @@
 /// program runs it on the paper's mesh and writes the curve and VTK frames.
 ///
 /// Frictionless platens keep the stress uniform up to the peak, so the peak can be compared with
-/// the analytical UCS = 2c·tan(45° + φ/2) (THEORY.md §3.2). Failed elements are not replaced by
-/// particles here (a later issue); they stay in the mesh with their softened strength.
+/// the analytical UCS = 2c·tan(45° + φ/2) (THEORY.md §3.2). This block-only driver keeps failed
+/// elements in the mesh with their softened strength; uniaxial_model.hpp runs the same test on
+/// model<Config> with replacement by particles (what the example program uses).
 
 #include <algorithm>
 #include <cmath>
