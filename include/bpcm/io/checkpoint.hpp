@@ -77,6 +77,7 @@ class checkpoint_writer {
   template <checkpoint_plain T>
   void put(const std::vector<T>& values) {
     put(static_cast<std::uint64_t>(values.size()));
+    if (values.empty()) return;
     const auto* p = reinterpret_cast<const unsigned char*>(static_cast<const void*>(values.data()));
     bytes.insert(bytes.end(), p, p + values.size() * sizeof(T));
   }
@@ -108,7 +109,9 @@ class checkpoint_reader {
       error_at(at, what, ": ", count, " entries of ", sizeof(T), " bytes declared, only ",
                data_.size() - pos_, " bytes left");
     values.resize(static_cast<std::size_t>(count));
-    std::memcpy(static_cast<void*>(values.data()), data_.data() + pos_, values.size() * sizeof(T));
+    if (count > 0)  // an empty vector's data() may be null, which memcpy must not get
+      std::memcpy(static_cast<void*>(values.data()), data_.data() + pos_,
+                  values.size() * sizeof(T));
     pos_ += values.size() * sizeof(T);
   }
   void get(std::string& s, const char* what) {
@@ -222,6 +225,9 @@ struct checkpoint_access {
     r.check(nodes.x0.size() == nn && nodes.v.size() == nn && nodes.f.size() == nn &&
                 nodes.m.size() == nn && nodes.fixed.size() == nn && nodes.v_prescribed.size() == nn,
             at, "node arrays of different lengths");
+    for (std::size_t i = 0; i < nodes.x.size(); ++i)
+      r.check(nodes.x[i].allFinite() && nodes.v[i].allFinite() && std::isfinite(nodes.m[i]), at,
+              "block node ", i, " has a non-finite position, velocity or mass");
     element_store<E, L> elements;
     at = r.position();
     r.get(elements.nodes, "element connectivity"), r.get(elements.stress, "element stresses");
@@ -240,7 +246,8 @@ struct checkpoint_access {
     for (std::size_t i = 0; i < bodies.size(); ++i) {
       const body_type& body = bodies[i];
       r.check(body.first_node == node_end && body.node_count > 0 &&
-                  body.first_element == element_end && body.element_count > 0,
+                  body.node_count <= index(nn) - node_end && body.first_element == element_end &&
+                  body.element_count > 0 && body.element_count <= index(ne) - element_end,
               at, "body ", i, " does not continue the node and element ranges");
       node_end += body.node_count;
       element_end += body.element_count;
@@ -265,6 +272,10 @@ struct checkpoint_access {
     r.get(p.torque, "particle torques"), r.get(p.material, "particle materials");
     r.get(p.fixed, "particle fixity");
     const std::size_t np = p.x.size();
+    for (std::size_t i = 0; i < p.x.size() && i < p.r.size() && i < p.m.size(); ++i)
+      r.check(p.x[i].allFinite() && std::isfinite(p.r[i]) && p.r[i] > 0.0 &&
+                  std::isfinite(p.m[i]) && p.m[i] > 0.0,
+              at, "particle ", i, " has a non-finite centre or a radius or mass that is not > 0");
     r.check(p.v.size() == np && p.q.size() == np && p.w.size() == np && p.r.size() == np &&
                 p.m.size() == np && p.inertia.size() == np && p.f.size() == np &&
                 p.torque.size() == np && p.material.size() == np && p.fixed.size() == np,
@@ -279,7 +290,11 @@ struct checkpoint_access {
     model_settings settings;
     typename M::generation_type::params generation;
     std::string rng_text;
+    at = r.position();
     r.get(settings, "model settings"), r.get(generation, "generation parameters");
+    r.check(flag_byte(settings.lock_rotation) && flag_byte(settings.replacement) &&
+                flag_byte(settings.bond_new_contacts),
+            at, "a model setting flag is not 0 or 1");
     at = r.position();
     r.get(rng_text, "random engine state");
     std::mt19937_64 rng;
@@ -292,12 +307,14 @@ struct checkpoint_access {
     double time = 0.0, dt = 0.0, kick = 0.0;
     long long step_count = 0;
     vec<D> gravity;
-    bool auto_step = true, topology_changed = true;
+    std::uint8_t auto_step = 1, topology_changed = 1;
     int materials = 0;
     r.get(replacements, "replacement records"), r.get(time, "time");
     r.get(step_count, "step count");
     r.get(gravity, "gravity"), r.get(dt, "time step"), r.get(kick, "first-kick factor");
+    at = r.position();
     r.get(auto_step, "automatic step flag"), r.get(topology_changed, "topology flag");
+    r.check(auto_step <= 1 && topology_changed <= 1, at, "step or topology flag is not 0 or 1");
     at = r.position();
     r.get(materials, "contact material count");
     std::vector<typename M::params> table;
@@ -369,8 +386,8 @@ struct checkpoint_access {
     m.gravity_ = gravity;
     m.dt_ = dt;
     m.kick_ = kick;
-    m.auto_step_ = auto_step;
-    m.topology_changed_ = topology_changed;
+    m.auto_step_ = auto_step != 0;
+    m.topology_changed_ = topology_changed != 0;
     m.materials_ = materials;
     m.table_ = std::move(table);
     m.set_ = std::move(set);
@@ -386,6 +403,13 @@ struct checkpoint_access {
   }
 
  private:
+  /// Whether the byte of a stored bool is 0 or 1 (looked at as a byte: loading a bool that
+  /// holds another value is undefined).
+  static bool flag_byte(const bool& b) {
+    unsigned char byte = 0;
+    std::memcpy(&byte, &b, 1);
+    return byte <= 1;
+  }
   template <class H>
   static void save_history(const H& h, detail::checkpoint_writer& w) {
     const auto keys = h.keys();
@@ -402,6 +426,9 @@ struct checkpoint_access {
     r.get(keys, what), r.get(states, what);
     r.check(keys.size() == states.size(), at, what, ": ", keys.size(), " keys but ", states.size(),
             " states");
+    for (const auto& state : states)
+      if constexpr (requires { state.started; })
+        r.check(flag_byte(state.started), at, what, ": a contact state flag is not 0 or 1");
     for (std::size_t i = 1; i < keys.size(); ++i)
       r.check(keys[i - 1] < keys[i], at, what, ": keys not sorted at ", i);
     h.clear();
