@@ -151,7 +151,9 @@ def main():
     if limits is None:
         pts = np.asarray(last_b.points)[:, :2]
         first_p = read(particles[0]) if particles else None
-        sets = [pts] + [np.asarray(p.points)[:, :2] for p in (first_p, last_p)
+        # The blocks (bed included) and the initial particles: a particle that leaves the scene
+        # (falls off the end of a run-out) does not shrink the picture.
+        sets = [pts] + [np.asarray(p.points)[:, :2] for p in (first_p,)
                         if p is not None and len(p.points)]
         allp = np.concatenate(sets)
         lo, hi = allp.min(axis=0), allp.max(axis=0)

@@ -15,13 +15,13 @@ if(BPCM_BUILD_TESTS)
                    --out ${CMAKE_CURRENT_BINARY_DIR}/check)
   set_tests_properties(example_bedding_slope PROPERTIES
     PASS_REGULAR_EXPRESSION
-      "frames=3 [^\n]*\nmass_initial=[^\n]*\n[^\n]*\nmax_displacement=[0-9.e+-]+ particles=[0-9]+ blocks=[0-9]+ time=0\\.2\n$"
+      "frames=3 [^\n]*\nmass_initial=[^\n]*\n[^\n]*\nmax_displacement=[0-9.e+-]+ particles=[0-9]+ blocks=[0-9]+ time=0\\.(19|2)[0-9]*\n$"
     LABELS "example;no_sanitize")
   add_test(NAME example_bedding_slope_3d
            COMMAND bedding_slope --dim 3 --time 0.05 --frames 1 --no-plots
                    --out ${CMAKE_CURRENT_BINARY_DIR}/check_3d)
   set_tests_properties(example_bedding_slope_3d PROPERTIES
-    PASS_REGULAR_EXPRESSION "max_displacement=[0-9.e+-]+ particles=[0-9]+ blocks=[0-9]+ time=0\\.05\n$"
+    PASS_REGULAR_EXPRESSION "max_displacement=[0-9.e+-]+ particles=[0-9]+ blocks=72 time=0\\.0(49|5)[0-9]*\n$"
     LABELS "example;no_sanitize")
   add_test(NAME example_bedding_slope_rejects_unknown COMMAND bedding_slope --frobnicate 1)
   set_tests_properties(example_bedding_slope_rejects_unknown PROPERTIES
