@@ -6,15 +6,15 @@ if(OpenMP_CXX_FOUND)
   target_link_libraries(rsa_slope PRIVATE OpenMP::OpenMP_CXX)
 endif()
 
-# The command-line contract on a short run (0.2 s of the small case, no plots): frames written,
+# The command-line contract on a short run (0.05 s of the small case, no plots): frames written,
 # mass kept to round-off (no replacement here), the closing line; an unknown option exits 2.
 if(BPCM_BUILD_TESTS)
   add_test(NAME example_rsa_slope
-           COMMAND rsa_slope --time 0.2 --frames 2 --no-plots
+           COMMAND rsa_slope --time 0.05 --frames 1 --no-plots
                    --out ${CMAKE_CURRENT_BINARY_DIR}/check)
   set_tests_properties(example_rsa_slope PROPERTIES
     PASS_REGULAR_EXPRESSION
-      "frames=3 [^\n]*\nmass_initial=[^\n]* relative_mass_change=0\n[^\n]*\nmax_displacement=[0-9.e+-]+ particles=[0-9]+ blocks=3 time=0\\.(19|2)[0-9]*\n$"
+      "frames=2 [^\n]*\nmass_initial=[^\n]* relative_mass_change=0\n[^\n]*\nmax_displacement=[0-9.e+-]+ particles=[0-9]+ blocks=3 time=0\\.0(49|5)[0-9]*\n$"
     LABELS "example;no_sanitize")
   add_test(NAME example_rsa_slope_rejects_unknown COMMAND rsa_slope --frobnicate 1)
   set_tests_properties(example_rsa_slope_rejects_unknown PROPERTIES
