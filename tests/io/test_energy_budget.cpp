@@ -5,7 +5,9 @@
 #include <bpcm/mesh/structured.hpp>
 #include <bpcm/solve/energy.hpp>
 #include <bpcm/solve/model.hpp>
+#include <fstream>
 #include <numbers>
+#include <string>
 
 using namespace bpcm;
 
@@ -83,8 +85,16 @@ TEST_CASE(
   m.settle(0.05);
   const bpcm::index corner = m.blocks.bodies[block].first_node;
   const vec<2> start = m.blocks.nodes.x[corner];
-  energy_budget<2> budget(100);
+  energy_budget<2> budget(20);
   m.run_until(0.5, budget);
+  // The budget as CSV, for docs/reliability.md (scripts/plot_energy_budget.py draws it).
+  {
+    std::ofstream csv(std::string(BPCM_TEST_BINARY_DIR) + "/energy_budget_slide.csv");
+    csv.precision(10);
+    energy_row::header(csv);
+    for (const energy_row& row : budget.rows) row.write(csv);
+    budget.current().write(csv);
+  }
   const vec<2> down(std::cos(theta), -std::sin(theta));
   const double s = (m.blocks.nodes.x[corner] - start).dot(down);
   const double mass = 2500.0 * 0.25;
