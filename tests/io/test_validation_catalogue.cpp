@@ -9,6 +9,7 @@
 #include <bpcm/law.hpp>
 #include <bpcm/mesh/structured.hpp>
 #include <bpcm/solve/model.hpp>
+#include <bpcm/solve/validation.hpp>
 #include <functional>
 #include <sstream>
 #include <string>
@@ -247,6 +248,24 @@ TEST_CASE("the catalogue of bad inputs: every one is rejected with its bpcm: mes
          m.step();
        },
        "no contact parameters between contact materials 1 and 0 (call set_contact first)"},
+      {"particles overlapping at the start",
+       [] {
+         model<soft_2d> m;
+         m.set_contact(0, 0, brittle_mohr_coulomb::from(contacts()));
+         m.add_particle(vec<2>(0, 0), 0.1, 2500.0, 0);
+         m.add_particle(vec<2>(0.15, 0), 0.1, 2500.0, 0);
+         check_initial_overlaps(m);
+       },
+       "particles 0 and 1 overlap by 0.05"},
+      {"a particle sunk into a block at the start",
+       [&] {
+         model<soft_2d> m;
+         m.add_block(unit, {2500.0, mohr_coulomb_softening::params(rock())}, 0);
+         m.set_contact(0, 0, brittle_mohr_coulomb::from(contacts()));
+         m.add_particle(vec<2>(0.3, 1.05), 0.1, 2500.0, 0);
+         check_initial_overlaps(m, 0.2);
+       },
+       "particle 0 overlaps block element"},
       {"bond of a particle with itself",
        [] {
          model<soft_2d> m;
