@@ -214,6 +214,13 @@ class pocm {
     }
     sort_by_first(pp_, n, out.particle_particle);
     sort_by_first(pf_, n, out.particle_facet);
+    if (hashed_) {
+      // A hashed bucket also holds entries of other cells (collisions) whose corner masks
+      // belong to those cells, so a pair can pass the ownership test in two cells. The owner
+      // cell always reports it; the sorted lists drop the repeats in one pass.
+      unique_sorted(out.particle_particle);
+      unique_sorted(out.particle_facet);
+    }
   }
 
  private:
@@ -306,6 +313,10 @@ class pocm {
           std::swap(out[b], out[b - 1]);
       begin = end;
     }
+  }
+
+  static void unique_sorted(std::vector<std::pair<index, index>>& v) {
+    v.erase(std::unique(v.begin(), v.end()), v.end());
   }
 
   // Closed-interval overlap, evaluated without early exits (fewer mispredicted branches).
