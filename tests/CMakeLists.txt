@@ -18,6 +18,7 @@ function(bpcm_module_test module)
   set(target bpcm_test_${module})
   add_executable(${target} ${sources})
   target_link_libraries(${target} PRIVATE bpcm_doctest_main doctest::doctest bpcm::bpcm ${arg_LINK})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${target} PRIVATE ${bpcm_warnings})
   target_compile_definitions(${target} PRIVATE
     BPCM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

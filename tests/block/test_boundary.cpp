@@ -1,6 +1,8 @@
 // Gravity, damping and prescribed-velocity boundary conditions of the block solver.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <cmath>
 
 #include "bpcm/block.hpp"
@@ -22,9 +24,9 @@ TEST_CASE("damping policies") {
   static_assert(bpcm::damping_policy<bpcm::local_damping>);
   const bpcm::local_damping d(0.8);
   // F_damp = −α|F| sign(v): a force along the motion is reduced, one against it increased.
-  CHECK(d.damp(10.0, 1.0) == doctest::Approx(2.0));
-  CHECK(d.damp(10.0, -1.0) == doctest::Approx(18.0));
-  CHECK(d.damp(-10.0, 1.0) == doctest::Approx(-18.0));
+  CHECK(d.damp(10.0, 1.0) == bpcm::test::rel(2.0));
+  CHECK(d.damp(10.0, -1.0) == bpcm::test::rel(18.0));
+  CHECK(d.damp(-10.0, 1.0) == bpcm::test::rel(-18.0));
   CHECK(d.damp(10.0, 0.0) == 10.0);
   CHECK(bpcm::no_damping{}.damp(3.0, 1.0) == 3.0);
   CHECK_THROWS_AS(bpcm::local_damping(1.0), bpcm::error);
@@ -43,7 +45,7 @@ TEST_CASE("free fall under gravity: exact without damping, slowed by (1 - alpha)
     // The first step starts at rest (sign v = 0) and is not damped; every later one loses α.
     const double expected = -9.81 * dt * (1.0 + (1.0 - alpha) * (steps - 1));
     for (bpcm::index i = 0; i < sys.nodes.size(); ++i)
-      CHECK(sys.nodes.v[i].y() == doctest::Approx(expected).epsilon(1e-9));
+      CHECK(sys.nodes.v[i].y() == bpcm::test::rel(expected).epsilon(1e-9));
     for (const auto& s : sys.elements.stress) CHECK(s.norm() < 1e-6);
   }
 }
@@ -64,13 +66,13 @@ TEST_CASE("column under gravity settles with its weight on the base (local dampi
   for (int i = 0; i < 6000; ++i) sys.step(dt);
   // The base supports the whole weight: Σ f_y on the base nodes (their own weight included).
   const double weight = 2000.0 * w * h * 9.81;
-  CHECK(bpcm::force_sum(sys.nodes, base, 1) == doctest::Approx(-weight).epsilon(1e-3));
+  CHECK(bpcm::force_sum(sys.nodes, base, 1) == bpcm::test::rel(-weight).epsilon(1e-3));
   // Far from the ends, σyy grows linearly with depth: −ρ g (h − y) (1D strain under rollers).
   for (bpcm::index e = 0; e < sys.elements.size(); ++e) {
     double yc = 0.0;
     for (auto id : sys.elements.nodes[e]) yc += sys.nodes.x0[id].y() / 3.0;
     if (yc > 0.5 && yc < 1.5)
-      CHECK(sys.elements.stress[e][1] == doctest::Approx(-2000.0 * 9.81 * (h - yc)).epsilon(0.02));
+      CHECK(sys.elements.stress[e][1] == bpcm::test::rel(-2000.0 * 9.81 * (h - yc)).epsilon(0.02));
   }
   // Fixed nodes stay where they were.
   for (auto i : base) CHECK((sys.nodes.x[i] - sys.nodes.x0[i]).norm() == 0.0);

@@ -3,6 +3,8 @@
 // Fig. 8), including the softening of the failed elements past the peak.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -32,7 +34,7 @@ TEST_CASE("elastic P-wave front arrives at L/c_p (plane strain bar with lateral 
   const double youngs = 1e9, poisson = 0.25, rho = 2000.0, v0 = 0.1, length = 1.0;
   const auto moduli = bpcm::elastic_moduli::from_young_poisson(youngs, poisson);
   const double cp = std::sqrt(moduli.alpha1() / rho);
-  CHECK(cp == doctest::Approx(774.6).epsilon(1e-4));  // THEORY.md §3.4 example
+  CHECK(cp == bpcm::test::rel(774.6).epsilon(1e-4));  // THEORY.md §3.4 example
   bpcm::block_system<bpcm::tri3, bpcm::linear_elastic> sys;
   const int nx = 200, ny = 2;
   sys.add_body(bpcm::structured_rectangle({0, 0}, {length, 0.01}, nx, ny), {rho, {moduli}});
@@ -70,14 +72,14 @@ TEST_CASE("elastic P-wave front arrives at L/c_p (plane strain bar with lateral 
   CHECK(std::abs(arrival - expected) <= 0.02 * expected);
   double mean = 0.0;
   for (double s : plateau) mean += s / plateau.size();
-  CHECK(mean == doctest::Approx(amplitude).epsilon(0.05));  // stress amplitude ρ c_p v0
+  CHECK(mean == bpcm::test::rel(amplitude).epsilon(0.05));  // stress amplitude ρ c_p v0
 }
 
 TEST_CASE("UCS peak: paper parameters in 2D (14.49 MPa)") {
   uniaxial::options o;  // E = 30 GPa, ν = 0.25, c = 3 MPa, σt = 1 MPa, φ = 45°, ψ = 10°
   o.elements = ucs_elements_2d;
   const auto r = ucs_run(o);
-  CHECK(r.analytical_peak == doctest::Approx(14.4853e6).epsilon(1e-5));
+  CHECK(r.analytical_peak == bpcm::test::rel(14.4853e6).epsilon(1e-5));
   MESSAGE("peak ", r.peak_stress, " Pa on ", r.elements, " tri3, analytical ", r.analytical_peak);
   CHECK(std::abs(r.peak_stress / r.analytical_peak - 1.0) <= 0.02);
   CHECK(r.stress.back() < 0.5 * r.peak_stress);  // it does fail and soften
@@ -96,7 +98,7 @@ TEST_CASE("UCS peak: other (c, phi) pairs in 2D") {
     o.tension = 0.5e6;
     o.elements = ucs_elements_2d;
     const auto r = ucs_run(o);
-    CHECK(r.analytical_peak == doctest::Approx(p.ucs).epsilon(1e-4));
+    CHECK(r.analytical_peak == bpcm::test::rel(p.ucs).epsilon(1e-4));
     MESSAGE("c = ", p.c, ", phi = ", p.phi, ": peak ", r.peak_stress, " Pa, analytical ",
             r.analytical_peak);
     CHECK(std::abs(r.peak_stress / r.analytical_peak - 1.0) <= 0.02);

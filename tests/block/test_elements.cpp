@@ -1,6 +1,8 @@
 // Element kinematics, patch tests and mesh validation for tri3 and tet4 (THEORY.md §2.1–2.3).
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <cmath>
 #include <random>
 #include <string>
@@ -107,7 +109,7 @@ void patch_test(bpcm::simplex_mesh<E::dim> mesh) {
 
 TEST_CASE("tri3 shape gradients, area, mass and altitude") {
   const bpcm::tri3::coordinates x{bpcm::vec<2>(0, 0), bpcm::vec<2>(2, 0), bpcm::vec<2>(0, 1)};
-  CHECK(bpcm::tri3::signed_measure(x) == doctest::Approx(1.0));
+  CHECK(bpcm::tri3::signed_measure(x) == bpcm::test::rel(1.0));
   const auto g = bpcm::tri3::shape_gradients(x);
   CHECK((g.rowwise().sum()).norm() < 1e-15);  // partition of unity
   // ∇N_i · x_j = δ_ij − 1/3 summed appropriately: check N reproduces x, i.e. Σ x_i ∇N_iᵀ = I.
@@ -115,8 +117,8 @@ TEST_CASE("tri3 shape gradients, area, mass and altitude") {
   for (int i = 0; i < 3; ++i) id += x[i] * g.col(i).transpose();
   CHECK((id - Eigen::Matrix2d::Identity()).norm() < 1e-14);
   // Smallest altitude: from the right angle onto the hypotenuse, 2A/L = 2/√5.
-  CHECK(bpcm::smallest_altitude<bpcm::tri3>(g) == doctest::Approx(2.0 / std::sqrt(5.0)));
-  CHECK(bpcm::lumped_node_mass<bpcm::tri3>(2500.0, 1.0) == doctest::Approx(2500.0 / 3));
+  CHECK(bpcm::smallest_altitude<bpcm::tri3>(g) == bpcm::test::rel(2.0 / std::sqrt(5.0)));
+  CHECK(bpcm::lumped_node_mass<bpcm::tri3>(2500.0, 1.0) == bpcm::test::rel(2500.0 / 3));
   // CST internal force in closed form: f_ix = −(b_i σxx + c_i σxy)/2, f_iy = −(c_i σyy + b_i
   // σxy)/2.
   bpcm::voigt s;
@@ -126,24 +128,24 @@ TEST_CASE("tri3 shape gradients, area, mass and altitude") {
     const auto& pj = x[(i + 1) % 3];
     const auto& pk = x[(i + 2) % 3];
     const double bi = pj.y() - pk.y(), ci = pk.x() - pj.x();
-    CHECK(f(0, i) == doctest::Approx(-0.5 * (bi * s[0] + ci * s[5])));
-    CHECK(f(1, i) == doctest::Approx(-0.5 * (ci * s[1] + bi * s[5])));
+    CHECK(f(0, i) == bpcm::test::rel(-0.5 * (bi * s[0] + ci * s[5])));
+    CHECK(f(1, i) == bpcm::test::rel(-0.5 * (ci * s[1] + bi * s[5])));
   }
 }
 
 TEST_CASE("tet4 shape gradients, volume and altitude") {
   const bpcm::tet4::coordinates x{bpcm::vec<3>(0, 0, 0), bpcm::vec<3>(1, 0, 0),
                                   bpcm::vec<3>(0, 1, 0), bpcm::vec<3>(0, 0, 1)};
-  CHECK(bpcm::tet4::signed_measure(x) == doctest::Approx(1.0 / 6.0));
+  CHECK(bpcm::tet4::signed_measure(x) == bpcm::test::rel(1.0 / 6.0));
   const auto g = bpcm::tet4::shape_gradients(x);
   CHECK((g.rowwise().sum()).norm() < 1e-15);
   Eigen::Matrix3d id = Eigen::Matrix3d::Zero();
   for (int i = 0; i < 4; ++i) id += x[i] * g.col(i).transpose();
   CHECK((id - Eigen::Matrix3d::Identity()).norm() < 1e-14);
   // Altitude from the origin onto the face x + y + z = 1: 1/√3 = 3V/S.
-  CHECK(bpcm::smallest_altitude<bpcm::tet4>(g) == doctest::Approx(1.0 / std::sqrt(3.0)));
+  CHECK(bpcm::smallest_altitude<bpcm::tet4>(g) == bpcm::test::rel(1.0 / std::sqrt(3.0)));
   // FLAC3D form ∇N_i = −S_i n_i/(3V): for node 1, the face x = 0 has S n = (−1/2, 0, 0).
-  CHECK(g(0, 1) == doctest::Approx(0.5 / (3.0 / 6.0)));
+  CHECK(g(0, 1) == bpcm::test::rel(0.5 / (3.0 / 6.0)));
 }
 
 TEST_CASE("Jaumann rotation turns the stress with a rigid spin") {
@@ -156,9 +158,9 @@ TEST_CASE("Jaumann rotation turns the stress with a rigid spin") {
   const int steps = 1000;
   const double dt = (std::acos(-1.0) / 4) / w / steps;  // 45° in total
   for (int i = 0; i < steps; ++i) bpcm::jaumann_rotate<2>(s, l, dt);
-  CHECK(s[0] == doctest::Approx(-0.5e6).epsilon(2e-3));
-  CHECK(s[1] == doctest::Approx(-0.5e6).epsilon(2e-3));
-  CHECK(s[5] == doctest::Approx(-0.5e6).epsilon(2e-3));
+  CHECK(s[0] == bpcm::test::rel(-0.5e6).epsilon(2e-3));
+  CHECK(s[1] == bpcm::test::rel(-0.5e6).epsilon(2e-3));
+  CHECK(s[5] == bpcm::test::rel(-0.5e6).epsilon(2e-3));
   CHECK(s[2] == 0.0);
 }
 
@@ -179,11 +181,11 @@ TEST_CASE("lumped masses add up to the body mass") {
   sys.add_body(bpcm::structured_box({0, 0, 0}, {0.1, 0.1, 0.2}, 2, 2, 4), rock());
   double total = 0.0;
   for (double m : sys.nodes.m) total += m;
-  CHECK(total == doctest::Approx(2500.0 * 0.002).epsilon(1e-12));
+  CHECK(total == bpcm::test::rel(2500.0 * 0.002).epsilon(1e-12));
   // Courant limit: h_min / C_p with C_p = √((K + 4G/3)/ρ) = √(36e9/2500).
   // Kuhn tets of a cube of side a: the smallest altitude is a/√2 (e.g. from (a,0,0) onto x = y).
   const double h = 0.05 / std::sqrt(2.0);
-  CHECK(sys.critical_time_step() == doctest::Approx(h / std::sqrt(36e9 / 2500.0)).epsilon(1e-9));
+  CHECK(sys.critical_time_step() == bpcm::test::rel(h / std::sqrt(36e9 / 2500.0)).epsilon(1e-9));
 }
 
 TEST_CASE("inverted, degenerate and ill-connected elements are rejected") {
@@ -240,9 +242,9 @@ TEST_CASE("several bodies keep their own nodes, elements and materials") {
   for (auto id : sys.elements.nodes[9]) CHECK(id >= 9);  // connectivity offset into the store
   double m1 = 0.0;
   for (bpcm::index i = 9; i < 13; ++i) m1 += sys.nodes.m[i];
-  CHECK(m1 == doctest::Approx(10000.0));
+  CHECK(m1 == bpcm::test::rel(10000.0));
   // The Courant step is the minimum over both bodies, each with its own density and size.
   const double cp0 = std::sqrt(36e9 / 2500.0), cp1 = std::sqrt(36e9 / 10000.0);
   const double h0 = 0.5 / std::sqrt(2.0), h1 = 1.0 / std::sqrt(2.0);
-  CHECK(sys.critical_time_step() == doctest::Approx(std::min(h0 / cp0, h1 / cp1)));
+  CHECK(sys.critical_time_step() == bpcm::test::rel(std::min(h0 / cp0, h1 / cp1)));
 }

@@ -3,6 +3,8 @@
 // headers dominate the build time.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <algorithm>
 #include <bpcm/cgal.hpp>
 #include <bpcm/core.hpp>
@@ -122,7 +124,7 @@ void check_boundary(const bpcm::simplex_mesh<2>& m, const std::vector<polygon>& 
   for (const auto& x : m.nodes) boundary_nodes += on_loops(x) ? 1 : 0;
   for (const auto& l : loops) perimeter += polygon_perimeter(l);
   CHECK(free.size() == boundary_nodes);
-  CHECK(length == doctest::Approx(perimeter).epsilon(1e-12));
+  CHECK(length == bpcm::test::rel(perimeter).epsilon(1e-12));
 }
 
 }  // namespace
@@ -138,7 +140,7 @@ TEST_CASE("mesh_polygon: a rectangle meets the size and angle bounds and keeps i
     smallest = std::min(smallest, triangle_area(m, c));
   }
   CHECK(smallest > 0.0);  // all counter-clockwise
-  CHECK(area == doctest::Approx(2.0).epsilon(1e-12));
+  CHECK(area == bpcm::test::rel(2.0).epsilon(1e-12));
   const auto q = measure_quality(m);
   CHECK(q.min_angle_deg >= 25.0 - 1e-9);
   CHECK(q.max_edge <= 0.1 * (1 + 1e-12));
@@ -175,9 +177,9 @@ TEST_CASE("mesh_polygon: hole, nested regions, per-region areas, conforming bord
       CHECK((point_in_polygon(own, m.nodes[k]) || distance_to_polygon(own, m.nodes[k]) < 1e-12));
   }
   REQUIRE(area.size() == 3);
-  CHECK(area[2] == doctest::Approx(polygon_area(inner)).epsilon(1e-12));
-  CHECK(area[1] == doctest::Approx(polygon_area(left) - polygon_area(inner)).epsilon(1e-12));
-  CHECK(area[3] == doctest::Approx(4.0 - polygon_area(hole)).epsilon(1e-12));
+  CHECK(area[2] == bpcm::test::rel(polygon_area(inner)).epsilon(1e-12));
+  CHECK(area[1] == bpcm::test::rel(polygon_area(left) - polygon_area(inner)).epsilon(1e-12));
+  CHECK(area[3] == bpcm::test::rel(4.0 - polygon_area(hole)).epsilon(1e-12));
   const auto q = measure_quality(m);
   CHECK(q.min_angle_deg >= 28.0 - 1e-9);
   CHECK(q.max_edge <= 0.15 * (1 + 1e-12));
@@ -192,7 +194,7 @@ TEST_CASE("mesh_polygon: shape-only refinement of an L-shape at 30 degrees, dete
   CHECK(measure_quality(a).min_angle_deg >= 30.0 - 1e-9);
   double area = 0.0;
   for (idx c = 0; c < static_cast<idx>(a.cells.size()); ++c) area += triangle_area(a, c);
-  CHECK(area == doctest::Approx(3.0).epsilon(1e-12));
+  CHECK(area == bpcm::test::rel(3.0).epsilon(1e-12));
   check_boundary(a, {domain.outer});
 
   domain.holes = {circle({0.5, 0.5}, 0.2, 12)};
@@ -238,13 +240,13 @@ TEST_CASE("delaunay_tetrahedra: a lattice of points fills its convex hull") {
     smallest = std::min(smallest, tet_volume(m, c));
   }
   CHECK(smallest > 1e-6);  // positive, no slivers on a lattice
-  CHECK(volume == doctest::Approx(1.0).epsilon(1e-12));
+  CHECK(volume == bpcm::test::rel(1.0).epsilon(1e-12));
   double area = 0.0;
   for (const auto& f : bpcm::free_facets<3>(m.nodes, m.cells))
     area += 0.5 * (m.nodes[f.nodes[1]] - m.nodes[f.nodes[0]])
                       .cross(m.nodes[f.nodes[2]] - m.nodes[f.nodes[0]])
                       .norm();
-  CHECK(area == doctest::Approx(2 * (0.5 + 2.0 + 1.0)).epsilon(1e-12));
+  CHECK(area == bpcm::test::rel(2 * (0.5 + 2.0 + 1.0)).epsilon(1e-12));
 
   std::vector<vec<3>> flat{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
   CHECK_THROWS_WITH(bpcm::cgal::delaunay_tetrahedra(flat), doctest::Contains("span only 2"));
@@ -286,8 +288,8 @@ TEST_CASE("mesh_convex_polyhedron: a box and an octahedron") {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto s = summarize(m);
   CHECK(s.smallest > 0.0);
-  CHECK(s.volume == doctest::Approx(0.2).epsilon(1e-12));
-  CHECK(s.area == doctest::Approx(2 * (0.5 + 0.4 + 0.2)).epsilon(1e-12));
+  CHECK(s.volume == bpcm::test::rel(0.2).epsilon(1e-12));
+  CHECK(s.area == bpcm::test::rel(2 * (0.5 + 0.4 + 0.2)).epsilon(1e-12));
   CHECK(s.max_edge <= 2.0 * 0.1);
   CHECK(m.cell_region == std::vector<int>(m.cells.size(), 7));
   MESSAGE("box: " << m.nodes.size() << " nodes, " << m.cells.size() << " tets, min volume "
@@ -301,10 +303,10 @@ TEST_CASE("mesh_convex_polyhedron: a box and an octahedron") {
   const auto o = bpcm::cgal::mesh_convex_polyhedron(octahedron, 0.2);
   const auto so = summarize(o);
   CHECK(so.smallest > 1e-9 * std::pow(so.max_edge, 3));
-  CHECK(so.volume == doctest::Approx(4.0 / 3.0).epsilon(1e-12));
-  CHECK(so.area == doctest::Approx(4.0 * std::sqrt(3.0)).epsilon(1e-12));
+  CHECK(so.volume == bpcm::test::rel(4.0 / 3.0).epsilon(1e-12));
+  CHECK(so.area == bpcm::test::rel(4.0 * std::sqrt(3.0)).epsilon(1e-12));
   for (const auto& f : bpcm::free_facets<3>(o.nodes, o.cells))
-    for (idx n : f.nodes) CHECK(o.nodes[n].lpNorm<1>() == doctest::Approx(1.0).epsilon(1e-12));
+    for (idx n : f.nodes) CHECK(o.nodes[n].lpNorm<1>() == bpcm::test::rel(1.0).epsilon(1e-12));
   CHECK(so.max_edge <= 2.0 * 0.2);
   MESSAGE("octahedron: " << o.cells.size() << " tets, min volume " << so.smallest << ", max edge "
                          << so.max_edge);
@@ -323,8 +325,8 @@ TEST_CASE("mesh_polygon: the slope of docs/meshing.md") {
   std::map<int, double> area;
   for (idx c = 0; c < static_cast<idx>(m.cells.size()); ++c)
     area[m.region(c)] += triangle_area(m, c);
-  CHECK(area[2] == doctest::Approx(500.0).epsilon(1e-12));
-  CHECK(area[1] == doctest::Approx(polygon_area(slope.outer) - 500.0 - 20.0).epsilon(1e-12));
+  CHECK(area[2] == bpcm::test::rel(500.0).epsilon(1e-12));
+  CHECK(area[1] == bpcm::test::rel(polygon_area(slope.outer) - 500.0 - 20.0).epsilon(1e-12));
   CHECK(measure_quality(m).max_edge <= 2.0 * (1 + 1e-12));
   check_boundary(m, {slope.outer, slope.holes[0]});
   MESSAGE("slope: " << m.cells.size() << " triangles");
@@ -342,8 +344,8 @@ TEST_CASE("mesh_polygon: an interface line and seeds tag the two sides of a slip
     area[m.region(c)] += triangle_area(m, c);
   const double below = polygon_area({{0, 0}, {4, 0}, {4, 0.2}, {2, 1.0}, {0, 1.5}});
   REQUIRE(area.size() == 2);  // no cell left in the default region
-  CHECK(area[6] == doctest::Approx(below).epsilon(1e-12));
-  CHECK(area[5] == doctest::Approx(8.0 - below).epsilon(1e-12));
+  CHECK(area[6] == bpcm::test::rel(below).epsilon(1e-12));
+  CHECK(area[5] == bpcm::test::rel(8.0 - below).epsilon(1e-12));
   check_boundary(m, {d.outer});  // the line is inside: it adds no free edges
 
   d.seeds = {{{5.0, 1.0}, 1}};

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <bpcm/core.hpp>
 #include <bpcm/mesh.hpp>
 #include <numbers>
@@ -8,25 +10,25 @@ using namespace bpcm;
 
 TEST_CASE("dimension traits: torque, spin velocity and rotation state") {
   using d2 = dimension<2>;
-  CHECK(d2::torque(vec<2>(1, 0), vec<2>(0, 2)) == doctest::Approx(2.0));
+  CHECK(d2::torque(vec<2>(1, 0), vec<2>(0, 2)) == bpcm::test::rel(2.0));
   const vec<2> v = d2::spin_velocity(3.0, vec<2>(1, 0));
-  CHECK(v.x() == doctest::Approx(0.0));
-  CHECK(v.y() == doctest::Approx(3.0));
+  CHECK(v.x() == bpcm::test::rel(0.0));
+  CHECK(v.y() == bpcm::test::rel(3.0));
   double angle = d2::identity_rotation();
   d2::rotate(angle, 2.0, 0.25);
-  CHECK(angle == doctest::Approx(0.5));
+  CHECK(angle == bpcm::test::rel(0.5));
 
   using d3 = dimension<3>;
   auto q = d3::identity_rotation();
   d3::rotate(q, Eigen::Vector3d(0, 0, std::numbers::pi), 0.5);  // quarter turn about z
   const Eigen::Vector3d ex = q * Eigen::Vector3d::UnitX();
-  CHECK(ex.x() == doctest::Approx(0.0).epsilon(1e-12));
-  CHECK(ex.y() == doctest::Approx(1.0));
-  CHECK(q.norm() == doctest::Approx(1.0));
-  CHECK(d3::ball_volume(1.0) == doctest::Approx(4.0 / 3.0 * std::numbers::pi));
-  CHECK(d2::ball_volume(2.0) == doctest::Approx(4.0 * std::numbers::pi));
-  CHECK(d2::contact_area(0.5) == doctest::Approx(1.0));
-  CHECK(d3::contact_area(1.0) == doctest::Approx(std::numbers::pi));
+  CHECK(ex.x() == bpcm::test::rel(0.0).epsilon(1e-12));
+  CHECK(ex.y() == bpcm::test::rel(1.0));
+  CHECK(q.norm() == bpcm::test::rel(1.0));
+  CHECK(d3::ball_volume(1.0) == bpcm::test::rel(4.0 / 3.0 * std::numbers::pi));
+  CHECK(d2::ball_volume(2.0) == bpcm::test::rel(4.0 * std::numbers::pi));
+  CHECK(d2::contact_area(0.5) == bpcm::test::rel(1.0));
+  CHECK(d3::contact_area(1.0) == bpcm::test::rel(std::numbers::pi));
 }
 
 TEST_CASE("voigt: tensor round trips and traction") {
@@ -38,8 +40,8 @@ TEST_CASE("voigt: tensor round trips and traction") {
   CHECK(t(0, 2) == 5);
   CHECK((stress_voigt(t) - s).norm() == 0.0);
   const Eigen::Matrix3d e = strain_tensor(s);
-  CHECK(e(0, 1) == doctest::Approx(3.0));
-  CHECK((strain_voigt(e) - s).norm() == doctest::Approx(0.0));
+  CHECK(e(0, 1) == bpcm::test::rel(3.0));
+  CHECK((strain_voigt(e) - s).norm() == bpcm::test::rel(0.0));
   const vec<2> f = traction<2>(s, vec<2>(1, 0));
   CHECK(f.x() == 1);
   CHECK(f.y() == 6);
@@ -105,7 +107,7 @@ TEST_CASE("structured meshes are positively oriented and conforming") {
     CHECK(a2 > 0.0);
     area += 0.5 * a2;
   }
-  CHECK(area == doctest::Approx(2.0));
+  CHECK(area == bpcm::test::rel(2.0));
   CHECK(free_facets<2>(r.nodes, r.cells).size() == 12);  // perimeter edges
 
   const auto b = structured_box(vec<3>(0, 0, 0), vec<3>(1, 1, 2), 2, 2, 3);
@@ -117,7 +119,7 @@ TEST_CASE("structured meshes are positively oriented and conforming") {
     CHECK(v6 > 0.0);
     volume += v6 / 6.0;
   }
-  CHECK(volume == doctest::Approx(2.0));
+  CHECK(volume == bpcm::test::rel(2.0));
   // Conforming: boundary triangles are exactly 2 per boundary quad.
   CHECK(free_facets<3>(b.nodes, b.cells).size() == 2 * (2 * (2 * 2) + 2 * (2 * 3) + 2 * (2 * 3)));
 }

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <bpcm/block.hpp>
 #include <bpcm/law.hpp>
 #include <bpcm/mesh/structured.hpp>
@@ -90,7 +92,7 @@ TEST_CASE("single-particle replacement conserves mass, momentum and angular mome
   for (bpcm::index e : {5, 6, 17}) m.replace(e);
   CHECK(m.particles.size() == 3);
   CHECK(m.live_elements() == 29);
-  CHECK(m.total_mass() == doctest::Approx(mass).epsilon(1e-14));
+  CHECK(m.total_mass() == bpcm::test::rel(mass).epsilon(1e-14));
   CHECK((m.momentum() - p).norm() < 1e-13 * mass);
   CHECK(std::abs(angular_momentum(m) - l) < 1e-13 * mass);
   CHECK(m.particle_origin[1] == 6);
@@ -109,7 +111,7 @@ TEST_CASE("cluster replacement in 3D keeps mass and momentum; a node left alone 
   for (bpcm::index e = 0; e < 6; ++e) m.replace(e);
   CHECK(m.particles.size() == 120);
   CHECK(m.live_elements() == 0);
-  CHECK(m.total_mass() == doctest::Approx(mass).epsilon(1e-13));
+  CHECK(m.total_mass() == bpcm::test::rel(mass).epsilon(1e-13));
   CHECK((m.momentum() - p).norm() < 1e-12 * mass);
   for (bpcm::index n = 0; n < m.blocks.nodes.size(); ++n) {
     CHECK(m.blocks.nodes.m[n] == 0.0);

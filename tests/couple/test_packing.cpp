@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <bpcm/detect/brute_force.hpp>
 #include <bpcm/geometry/region.hpp>
 #include <bpcm/particle/packing.hpp>
@@ -12,7 +14,7 @@ void check_packing(const Region& region, const packing<D>& pk, const packing_par
   REQUIRE(pk.centres.size() == static_cast<std::size_t>(p.count));
   CHECK(pk.max_overlap < 10 * p.overlap_tolerance);
   // Porosity as requested (the radii were scaled for it), every particle inside.
-  CHECK(pk.porosity == doctest::Approx(p.porosity).epsilon(1e-9));
+  CHECK(pk.porosity == bpcm::test::rel(p.porosity).epsilon(1e-9));
   for (std::size_t i = 0; i < pk.centres.size(); ++i)
     CHECK(region.distance(pk.centres[i]).distance <=
           -pk.radii[i] + 10 * p.overlap_tolerance * pk.mean_radius);
@@ -20,7 +22,7 @@ void check_packing(const Region& region, const packing<D>& pk, const packing_par
   double sum = 0.0, sum2 = 0.0;
   for (double r : pk.radii) sum += r, sum2 += r * r;
   const double mean = sum / p.count, var = sum2 / p.count - mean * mean;
-  CHECK(std::sqrt(var) / mean == doctest::Approx(p.radius_cov).epsilon(0.15));
+  CHECK(std::sqrt(var) / mean == bpcm::test::rel(p.radius_cov).epsilon(0.15));
 }
 }  // namespace
 
@@ -47,7 +49,7 @@ TEST_CASE("a polygon with a hole leaves the hole empty") {
   polygon_region poly;
   poly.outer = {{0, 0}, {3, 0}, {3, 2}, {0, 2}};
   poly.holes = {{{1, 0.5}, {2, 0.5}, {2, 1.5}, {1, 1.5}}};
-  CHECK(poly.measure() == doctest::Approx(5.0));
+  CHECK(poly.measure() == bpcm::test::rel(5.0));
   packing_params p;
   p.count = 250;
   p.porosity = 0.3;
@@ -68,10 +70,10 @@ TEST_CASE("3D: a box and the same box as a closed triangle surface") {
   for (int k = 0; k < 8; ++k) cube.vertices.emplace_back(k & 1, (k >> 1) & 1, (k >> 2) & 1);
   cube.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
                     {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
-  CHECK(cube.measure() == doctest::Approx(1.0));
+  CHECK(cube.measure() == bpcm::test::rel(1.0));
   CHECK(cube.contains(vec<3>(0.5, 0.5, 0.5)));
   CHECK_FALSE(cube.contains(vec<3>(1.5, 0.5, 0.5)));
-  CHECK(cube.distance(vec<3>(0.5, 0.5, 0.9)).distance == doctest::Approx(-0.1));
+  CHECK(cube.distance(vec<3>(0.5, 0.5, 0.9)).distance == bpcm::test::rel(-0.1));
   check_packing<3>(cube, pack_region<3>(cube, p, brute_force{}), p);
 }
 

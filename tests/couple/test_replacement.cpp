@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <bpcm/couple/replacement.hpp>
 #include <random>
 
@@ -48,7 +50,7 @@ TEST_CASE_TEMPLATE("single particle: inscribed, whole mass, momentum and spin co
     const auto& p = out[0];
     CHECK(p.mass == e.mass);
     CHECK((p.x - e.centroid()).norm() < 1e-14);
-    CHECK(p.radius == doctest::Approx(e.inner_distance(e.centroid())));
+    CHECK(p.radius == bpcm::test::rel(e.inner_distance(e.centroid())));
     CHECK(p.radius > 0.0);
     CHECK(((p.mass * p.v) - nodal_momentum(e)).norm() < 1e-12);
     const angular<D> l = p.mass * dimension<D>::torque(p.x, p.v) +
@@ -71,14 +73,14 @@ TEST_CASE("single particle in an equilateral triangle has the inradius") {
   std::vector<spawned_particle<2>> out;
   std::mt19937_64 rng(1);
   single_particle::generate(single_particle::params{}, e, rng, out);
-  CHECK(out[0].radius == doctest::Approx(std::sqrt(3.0) / 6.0));
+  CHECK(out[0].radius == bpcm::test::rel(std::sqrt(3.0) / 6.0));
   // A rigid rotation of the element: the particle spins the same way.
   const double w = 2.0;
   for (int j = 0; j < 3; ++j) e.v[j] = dimension<2>::spin_velocity(w, e.x[j] - e.centroid());
   out.clear();
   single_particle::generate(single_particle::params{}, e, rng, out);
   CHECK(out[0].omega > 0.0);
-  CHECK(e.spin() == doctest::Approx(w));
+  CHECK(e.spin() == bpcm::test::rel(w));
 }
 
 TEST_CASE_TEMPLATE("random cluster: count, exact mass and momentum, inside, reproducible", T,
@@ -104,12 +106,12 @@ TEST_CASE_TEMPLATE("random cluster: count, exact mass and momentum, inside, repr
     for (std::size_t j = i + 1; j < out.size(); ++j)
       overlap += std::max(0.0, out[i].radius + out[j].radius - (out[j].x - out[i].x).norm());
   }
-  CHECK(mass == doctest::Approx(e.mass).epsilon(1e-14));
+  CHECK(mass == bpcm::test::rel(e.mass).epsilon(1e-14));
   CHECK((momentum - nodal_momentum(e)).norm() < 1e-12);
   // Eq. 22 mean radius.
   const double expected = D == 2 ? std::sqrt(e.measure() / (std::numbers::pi * 100))
                                  : std::cbrt(3 * e.measure() / (4 * std::numbers::pi * 100));
-  CHECK(sum_r / 100 == doctest::Approx(expected).epsilon(0.06));
+  CHECK(sum_r / 100 == bpcm::test::rel(expected).epsilon(0.06));
   // Eq. 22 packs a solid measure of (1 + cov²) times the element's into it, so overlaps cannot
   // vanish; the sweeps keep them to about a tenth of a radius per touching pair.
   CHECK(overlap / 100 / expected < (D == 2 ? 0.5 : 1.0));

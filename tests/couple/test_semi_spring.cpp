@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <bpcm/couple/semi_spring.hpp>
 #include <bpcm/mesh/structured.hpp>
 
@@ -10,11 +12,11 @@ TEST_CASE("semi-springs sit indented on their facets with the tributary area") {
   std::vector<facet<2>> facets{{{0, 1}, 0}};
   const auto springs = make_semi_springs<2>(x, facets, 0.1);
   REQUIRE(springs.size() == 2);
-  CHECK(springs[0].area == doctest::Approx(0.5));  // a quarter of the 2 m edge (two sides)
+  CHECK(springs[0].area == bpcm::test::rel(0.5));  // a quarter of the 2 m edge (two sides)
   const vec<2> p0 = facet_point<2>(x, facets[0], springs[0].weights);
   const vec<2> p1 = facet_point<2>(x, facets[0], springs[1].weights);
-  CHECK(p0.x() == doctest::Approx(0.1));  // 0 + 0.1 (1 − 0)
-  CHECK(p1.x() == doctest::Approx(1.9));
+  CHECK(p0.x() == bpcm::test::rel(0.1));  // 0 + 0.1 (1 − 0)
+  CHECK(p1.x() == bpcm::test::rel(1.9));
   CHECK_THROWS_WITH(make_semi_springs<2>(x, facets, 0.7),
                     doctest::Contains("indentation must lie in (0, 0.5), got 0.7"));
 
@@ -22,10 +24,10 @@ TEST_CASE("semi-springs sit indented on their facets with the tributary area") {
   std::vector<facet<3>> tri{{{0, 1, 2}, 0}};
   const auto s3 = make_semi_springs<3>(y, tri, 0.3);
   REQUIRE(s3.size() == 3);
-  CHECK(s3[1].area == doctest::Approx(0.75));  // 4.5 / 3 / 2
+  CHECK(s3[1].area == bpcm::test::rel(0.75));  // 4.5 / 3 / 2
   const vec<3> q = facet_point<3>(y, tri[0], s3[1].weights);
-  CHECK(q.x() == doctest::Approx(3.0 + 0.3 * (1.0 - 3.0)));
-  CHECK(q.y() == doctest::Approx(0.3 * 1.0));
+  CHECK(q.x() == bpcm::test::rel(3.0 + 0.3 * (1.0 - 3.0)));
+  CHECK(q.y() == bpcm::test::rel(0.3 * 1.0));
 }
 
 TEST_CASE("semi-spring against a target edge: inside, gap sign and projection") {
@@ -33,9 +35,9 @@ TEST_CASE("semi-spring against a target edge: inside, gap sign and projection") 
   const vec<2> n(0, 1);
   auto hit = semi_spring_target<2>(vec<2>(1, -0.01), target, n, 0.0, 0.5);
   REQUIRE(hit);
-  CHECK(hit->gap == doctest::Approx(-0.01));
-  CHECK(hit->target_weights[1] == doctest::Approx(0.25));
-  CHECK(hit->target_point.y() == doctest::Approx(0.0));
+  CHECK(hit->gap == bpcm::test::rel(-0.01));
+  CHECK(hit->target_weights[1] == bpcm::test::rel(0.25));
+  CHECK(hit->target_point.y() == bpcm::test::rel(0.0));
   CHECK_FALSE(semi_spring_target<2>(vec<2>(1, 0.01), target, n, 0.0, 0.5));     // a gap
   CHECK(semi_spring_target<2>(vec<2>(1, 0.01), target, n, 0.02, 0.5));          // within tol
   CHECK_FALSE(semi_spring_target<2>(vec<2>(4.0, -0.01), target, n, 0.0, 0.5));  // at the end
@@ -46,10 +48,10 @@ TEST_CASE("semi-edge against a crossing target edge in 3D") {
   const Eigen::Vector3d up(0, 0, 1);
   auto hit = semi_edge_target({-1, 0, -0.02}, {1, 0, -0.02}, {0, -1, 0}, {0, 1, 0}, up, 0.0, 0.5);
   REQUIRE(hit);
-  CHECK(hit->normal.z() == doctest::Approx(1.0));
-  CHECK(hit->gap == doctest::Approx(-0.02));
-  CHECK(hit->mother_weights[1] == doctest::Approx(0.5));
-  CHECK(hit->target_weights[1] == doctest::Approx(0.5));
+  CHECK(hit->normal.z() == bpcm::test::rel(1.0));
+  CHECK(hit->gap == bpcm::test::rel(-0.02));
+  CHECK(hit->mother_weights[1] == bpcm::test::rel(0.5));
+  CHECK(hit->target_weights[1] == bpcm::test::rel(0.5));
   // Parallel edges are left to the semi-springs.
   CHECK_FALSE(semi_edge_target({-1, 0, -0.02}, {1, 0, -0.02}, {-1, 0, 0}, {1, 0, 0}, up, 0, 0.5));
 }
@@ -87,11 +89,11 @@ TEST_CASE("a block resting on a bed: every semi-spring of its bottom facet finds
     const int mother = body[facets[c.mother_facet].cell];
     CHECK(body[facets[c.son_facet].cell] == 1 - mother);
     from_bed += mother == 0;
-    CHECK(c.hit.normal.y() == doctest::Approx(mother == 0 ? -1.0 : 1.0));
-    CHECK(c.hit.gap == doctest::Approx(-1e-4));
+    CHECK(c.hit.normal.y() == bpcm::test::rel(mother == 0 ? -1.0 : 1.0));
+    CHECK(c.hit.gap == bpcm::test::rel(-1e-4));
     area += c.area;
   }
   CHECK(from_bed == 2);
   CHECK(contacts.size() == 4);
-  CHECK(area == doctest::Approx(1.0));
+  CHECK(area == bpcm::test::rel(1.0));
 }

@@ -2,6 +2,8 @@
 // exact round trips, and a catalogue of malformed files, each with its message and line.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <algorithm>
 #include <bpcm/io.hpp>
 #include <bpcm/mesh.hpp>
@@ -111,8 +113,8 @@ TEST_CASE("gmsh 2D: two physical surfaces, boundary curves and a point from two_
   CHECK(rock == 1);
   CHECK(soil == 2);
   CHECK(g.region_name(2) == "soil");
-  CHECK(region_measure(m, rock) == doctest::Approx(1.2).epsilon(1e-12));
-  CHECK(region_measure(m, soil) == doctest::Approx(0.8).epsilon(1e-12));
+  CHECK(region_measure(m, rock) == bpcm::test::rel(1.2).epsilon(1e-12));
+  CHECK(region_measure(m, soil) == bpcm::test::rel(0.8).epsilon(1e-12));
   CHECK_THROWS_WITH(g.region("clay"),
                     doctest::Contains("no 2-dimensional physical group named 'clay'"));
 
@@ -120,7 +122,7 @@ TEST_CASE("gmsh 2D: two physical surfaces, boundary curves and a point from two_
   CHECK(base.dim == 1);
   CHECK(base.tag == 11);
   for (bpcm::index n : base.nodes) CHECK(m.nodes[n].y() == 0.0);
-  CHECK(facets_measure<2>(m, base.facets) == doctest::Approx(2.0).epsilon(1e-12));
+  CHECK(facets_measure<2>(m, base.facets) == bpcm::test::rel(2.0).epsilon(1e-12));
   const auto& top = g.group("top");
   for (bpcm::index n : top.nodes) CHECK(m.nodes[n].y() == 1.0);
   CHECK(base.nodes.size() == base.facets.size() + 1);  // an open polyline
@@ -133,7 +135,7 @@ TEST_CASE("gmsh 2D: two physical surfaces, boundary curves and a point from two_
   const auto boundary = free_facets<2>(m.nodes, m.cells);
   double perimeter = 0.0;
   for (const auto& f : boundary) perimeter += (m.nodes[f.nodes[1]] - m.nodes[f.nodes[0]]).norm();
-  CHECK(perimeter == doctest::Approx(6.0).epsilon(1e-12));
+  CHECK(perimeter == bpcm::test::rel(6.0).epsilon(1e-12));
 }
 
 TEST_CASE("gmsh 3D: box with bottom and top surfaces from box.geo") {
@@ -141,18 +143,18 @@ TEST_CASE("gmsh 3D: box with bottom and top surfaces from box.geo") {
   const auto& m = g.mesh;
   REQUIRE(m.cells.size() > 50);
   CHECK(min_measure(m) > 0.0);
-  CHECK(region_measure(m, g.region("block")) == doctest::Approx(0.2).epsilon(1e-12));
+  CHECK(region_measure(m, g.region("block")) == bpcm::test::rel(0.2).epsilon(1e-12));
   const auto& bottom = g.group("bottom");
   CHECK(bottom.dim == 2);
   for (bpcm::index n : bottom.nodes) CHECK(m.nodes[n].z() == 0.0);
-  CHECK(facets_measure<3>(m, bottom.facets) == doctest::Approx(0.5).epsilon(1e-12));
-  for (bpcm::index n : g.group("top").nodes) CHECK(m.nodes[n].z() == doctest::Approx(0.4));
+  CHECK(facets_measure<3>(m, bottom.facets) == bpcm::test::rel(0.5).epsilon(1e-12));
+  for (bpcm::index n : g.group("top").nodes) CHECK(m.nodes[n].z() == bpcm::test::rel(0.4));
   double area = 0.0;
   for (const auto& f : free_facets<3>(m.nodes, m.cells))
     area += 0.5 * (m.nodes[f.nodes[1]] - m.nodes[f.nodes[0]])
                       .cross(m.nodes[f.nodes[2]] - m.nodes[f.nodes[0]])
                       .norm();
-  CHECK(area == doctest::Approx(2 * (0.5 + 0.4 + 0.2)).epsilon(1e-12));
+  CHECK(area == bpcm::test::rel(2 * (0.5 + 0.4 + 0.2)).epsilon(1e-12));
 }
 
 TEST_CASE("gmsh round trip of the gmsh-made meshes is exact") {
@@ -210,8 +212,8 @@ TEST_CASE("gmsh: meshes made by the installed gmsh at test time (skipped without
                           " > " + (dir / "gmsh.log").string() + " 2>&1";
   REQUIRE(std::system(cmd.c_str()) == 0);
   const auto g = read_gmsh<2>(fresh);
-  CHECK(region_measure(g.mesh, g.region("rock")) == doctest::Approx(1.2).epsilon(1e-12));
-  CHECK(region_measure(g.mesh, g.region("soil")) == doctest::Approx(0.8).epsilon(1e-12));
+  CHECK(region_measure(g.mesh, g.region("rock")) == bpcm::test::rel(1.2).epsilon(1e-12));
+  CHECK(region_measure(g.mesh, g.region("soil")) == bpcm::test::rel(0.8).epsilon(1e-12));
 
   // gmsh reads what write_gmsh writes and saves the same mesh again.
   const std::string ours = (dir / "ours.msh").string(), resaved = (dir / "resaved.msh").string();
@@ -222,9 +224,9 @@ TEST_CASE("gmsh: meshes made by the installed gmsh at test time (skipped without
   const auto again = read_gmsh<2>(resaved);
   CHECK(again.mesh.cells.size() == g.mesh.cells.size());
   CHECK(again.mesh.nodes.size() == g.mesh.nodes.size());
-  CHECK(region_measure(again.mesh, again.region("soil")) == doctest::Approx(0.8).epsilon(1e-12));
+  CHECK(region_measure(again.mesh, again.region("soil")) == bpcm::test::rel(0.8).epsilon(1e-12));
   CHECK(facets_measure<2>(again.mesh, again.group("base").facets) ==
-        doctest::Approx(2.0).epsilon(1e-12));
+        bpcm::test::rel(2.0).epsilon(1e-12));
 }
 
 // ---- malformed files ----------------------------------------------------------------------
@@ -316,7 +318,7 @@ TEST_CASE("gmsh: the unmodified square reads") {
   CHECK(g.mesh.cells.size() == 2);
   CHECK(g.mesh.cell_region == std::vector<int>{1, 1});
   CHECK(g.reoriented == 0);
-  CHECK(region_measure(g.mesh, 1) == doctest::Approx(1.0));
+  CHECK(region_measure(g.mesh, 1) == bpcm::test::rel(1.0));
 }
 
 TEST_CASE("gmsh: malformed files name the line and what was expected") {
@@ -474,7 +476,7 @@ TEST_CASE("gmsh: a clockwise triangle is reordered, unknown sections are skipped
       square_with({{27, "1 1 3 2"}, {24, "$Comments\nmade by hand\n$EndComments", true}}));
   const auto g = read_gmsh<2>(in);
   CHECK(g.reoriented == 1);
-  CHECK(min_measure(g.mesh) == doctest::Approx(0.5));
+  CHECK(min_measure(g.mesh) == bpcm::test::rel(0.5));
   CHECK(g.mesh.cells[0] == std::array<bpcm::index, 3>{0, 1, 2});
 }
 

@@ -2,6 +2,8 @@
 // bonded pair, no tension once broken, and a free bonded pair that holds or breaks.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <algorithm>
 #include <bpcm/law.hpp>
 #include <bpcm/solve.hpp>
@@ -72,7 +74,7 @@ void check_tension() {
   CHECK(std::abs(-most_tensile - strength) < 1e-2 * strength);
   // It held across the opening gap: the displacement at failure is T·A_eq/K_n ≈ T D/E.
   const double opening = 0.01 * 1e-4 * break_step;
-  CHECK(opening == doctest::Approx(bond_rock().tensile * 0.2 / bond_rock().young).epsilon(0.02));
+  CHECK(opening == bpcm::test::rel(bond_rock().tensile * 0.2 / bond_rock().young).epsilon(0.02));
   CHECK(sys.contacts().empty());  // broken and apart: no contact left
   // Push back into contact, then pull apart again: compression, but never tension.
   sys.particles.prescribe(1, along<D>(0, -0.01));
@@ -123,7 +125,7 @@ void check_shear() {
   for (int s = 0; s < 20; ++s) sys.step();
   const auto& f = sys.contact_forces()[0];
   const vec<D> n = sys.contacts()[0].normal;
-  CHECK((f.force - f.normal * n).norm() == doctest::Approx(f.normal * tan_phi).epsilon(1e-9));
+  CHECK((f.force - f.normal * n).norm() == bpcm::test::rel(f.normal * tan_phi).epsilon(1e-9));
   // and no tension when pulled apart
   sys.particles.prescribe(1, along<D>(0, 0.01));
   double least = 1.0;
@@ -181,7 +183,7 @@ TEST_CASE("a free bonded pair holds below its strength and breaks above it") {
   const double flying = free_pair<3>(2.0, broke);
   CHECK(broke);
   MESSAGE("separation speed after failure ", flying, " v_crit, expected ", std::sqrt(3.0));
-  CHECK(flying == doctest::Approx(std::sqrt(3.0)).epsilon(1e-2));
+  CHECK(flying == bpcm::test::rel(std::sqrt(3.0)).epsilon(1e-2));
 }
 
 TEST_CASE("bonding needs two existing, distinct particles and contact parameters") {

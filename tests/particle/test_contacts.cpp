@@ -3,6 +3,8 @@
 // linear spring–dashpot (LAMMPS gran/hooke/history) friction.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <bpcm/law.hpp>
 #include <bpcm/mesh/structured.hpp>
 #include <bpcm/particle.hpp>
@@ -39,13 +41,13 @@ vec<D> above_floor(double height) {
 TEST_CASE("particle store: mass, inertia and validation") {
   particle_store<2> discs;
   discs.add(vec<2>(0, 0), 0.5, 2500.0, 3);
-  CHECK(discs.m[0] == doctest::Approx(2500.0 * pi * 0.25));  // plane strain, per metre
-  CHECK(discs.inertia[0] == doctest::Approx(0.5 * discs.m[0] * 0.25));
+  CHECK(discs.m[0] == bpcm::test::rel(2500.0 * pi * 0.25));  // plane strain, per metre
+  CHECK(discs.inertia[0] == bpcm::test::rel(0.5 * discs.m[0] * 0.25));
   CHECK(discs.material[0] == 3);
   particle_store<3> spheres;
   spheres.add(vec<3>(0, 0, 0), 0.5, 2500.0);
-  CHECK(spheres.m[0] == doctest::Approx(2500.0 * 4.0 / 3.0 * pi * 0.125));
-  CHECK(spheres.inertia[0] == doctest::Approx(0.4 * spheres.m[0] * 0.25));
+  CHECK(spheres.m[0] == bpcm::test::rel(2500.0 * 4.0 / 3.0 * pi * 0.125));
+  CHECK(spheres.inertia[0] == bpcm::test::rel(0.4 * spheres.m[0] * 0.25));
   CHECK(spheres.q[0].w() == 1.0);
   CHECK_THROWS_WITH_AS(discs.add(vec<2>(0, 0), -1.0, 2500.0),
                        doctest::Contains("particle 1 radius must be positive, got -1"),
@@ -60,16 +62,16 @@ TEST_CASE("contact stiffness: Eqs. 24–28") {
   const double E = 30e9, G = 12e9;
   // particle–particle, 2D: A = min(2Ri, 2Rj), D = Ri + Rj − O
   auto pp2 = particle_particle_stiffness<2>(E, G, 0.5, 0.3, 0.01);
-  CHECK(pp2.normal == doctest::Approx(E * 0.6 / 0.79));
-  CHECK(pp2.tangential == doctest::Approx(G * 0.6 / 0.79));
+  CHECK(pp2.normal == bpcm::test::rel(E * 0.6 / 0.79));
+  CHECK(pp2.tangential == bpcm::test::rel(G * 0.6 / 0.79));
   auto pp3 = particle_particle_stiffness<3>(E, G, 0.5, 0.3, 0.0);
-  CHECK(pp3.normal == doctest::Approx(E * pi * 0.09 / 0.8));
+  CHECK(pp3.normal == bpcm::test::rel(E * pi * 0.09 / 0.8));
   // particle–block: A = 2R (2D), πR² (3D), over R
-  CHECK(particle_block_stiffness<2>(E, G, 0.5).normal == doctest::Approx(2.0 * E));
-  CHECK(particle_block_stiffness<3>(E, G, 0.5).normal == doctest::Approx(E * pi * 0.5));
-  CHECK(particle_block_stiffness<3>(E, G, 0.5).tangential == doctest::Approx(G * pi * 0.5));
-  CHECK(series_modulus(E, E) == doctest::Approx(E));
-  CHECK(series_modulus(1.0, 3.0) == doctest::Approx(1.5));
+  CHECK(particle_block_stiffness<2>(E, G, 0.5).normal == bpcm::test::rel(2.0 * E));
+  CHECK(particle_block_stiffness<3>(E, G, 0.5).normal == bpcm::test::rel(E * pi * 0.5));
+  CHECK(particle_block_stiffness<3>(E, G, 0.5).tangential == bpcm::test::rel(G * pi * 0.5));
+  CHECK(series_modulus(E, E) == bpcm::test::rel(E));
+  CHECK(series_modulus(1.0, 3.0) == bpcm::test::rel(1.5));
 }
 
 TEST_CASE("unlike materials: the particle's modulus enters particle–block stiffness") {
@@ -82,12 +84,12 @@ TEST_CASE("unlike materials: the particle's modulus enters particle–block stif
   stiff.friction_deg = 20.0;
   const auto pb = brittle_mohr_coulomb::particle_block(soft, stiff);
   CHECK(pb.young == soft.young);
-  CHECK(pb.shear == doctest::Approx(soft.shear_modulus()));
-  CHECK(pb.tan_phi == doctest::Approx(std::tan(20.0 * pi / 180.0)));  // the weaker friction
+  CHECK(pb.shear == bpcm::test::rel(soft.shear_modulus()));
+  CHECK(pb.tan_phi == bpcm::test::rel(std::tan(20.0 * pi / 180.0)));  // the weaker friction
   const auto reverse = brittle_mohr_coulomb::particle_block(stiff, soft);
   CHECK(reverse.young == stiff.young);
   const auto pp = brittle_mohr_coulomb::particle_particle(soft, stiff);
-  CHECK(pp.young == doctest::Approx(series_modulus(soft.young, stiff.young)));
+  CHECK(pp.young == bpcm::test::rel(series_modulus(soft.young, stiff.young)));
 
   // A soft disc resting on a stiff block sinks by m g/K_n with K_n = E_particle·2R/R.
   dem_system<2, brittle_mohr_coulomb, viscous_normal_damping> sys{viscous_normal_damping(0.2)};
@@ -100,7 +102,7 @@ TEST_CASE("unlike materials: the particle's modulus enters particle–block stif
   const double expected = sys.particles.m[0] * 9.81 / (2.0 * soft.young);
   const double overlap = 0.05 - sys.particles.x[0].y();
   MESSAGE("resting overlap ", overlap, " m, m g/(2 E_particle) ", expected, " m");
-  CHECK(overlap == doctest::Approx(expected).epsilon(1e-2));
+  CHECK(overlap == bpcm::test::rel(expected).epsilon(1e-2));
 }
 
 TEST_CASE("contact history: merge carries persisting states, starts new ones fresh") {
@@ -207,15 +209,15 @@ TEST_CASE("stable time step: estimate, rejection of a larger step, and the actua
   sys.particles.add(above_floor<2>(0.05), 0.05, 1.0 / (pi * 0.0025));  // 1 kg
   sys.gravity = vec<2>(0.0, -9.81);
   sys.set_contact(0, 1, linear_spring_dashpot::params(1e6, 2e5, 0.0, 0.0, 0.5));
-  CHECK(sys.critical_time_step() == doctest::Approx(2.0 / std::sqrt(1.6e6)));
+  CHECK(sys.critical_time_step() == bpcm::test::rel(2.0 / std::sqrt(1.6e6)));
   sys.lock_rotation = true;
-  CHECK(sys.critical_time_step() == doctest::Approx(2.0 / std::sqrt(1.2e6)));
+  CHECK(sys.critical_time_step() == bpcm::test::rel(2.0 / std::sqrt(1.2e6)));
   CHECK_THROWS_WITH_AS(sys.set_time_step(2e-3), doctest::Contains("exceeds the stable estimate"),
                        bpcm::error);
   CHECK_NOTHROW(sys.set_time_step(2e-3, true));
   CHECK_THROWS_AS(sys.set_time_step(-1.0, true), bpcm::error);
   sys.use_stable_time_step(0.5);
-  CHECK(sys.time_step() == doctest::Approx(0.5 * 2.0 / std::sqrt(1.2e6)));
+  CHECK(sys.time_step() == bpcm::test::rel(0.5 * 2.0 / std::sqrt(1.2e6)));
 
   // A bonded pair oscillating along its axis: stable just below the estimate, unstable just above
   // the single-spring limit 2√(m*/k_n) (the estimate also counts the tangential spring, so it is
@@ -233,7 +235,7 @@ TEST_CASE("stable time step: estimate, rejection of a larger step, and the actua
     s.particles.v[1][0] = 1e-3;
     const double kn = strong.young * 0.2 / 0.2, mstar = 0.5 * s.particles.m[0];
     const double crit = s.critical_time_step();
-    CHECK(crit == doctest::Approx(2.0 * std::sqrt(mstar / (kn * (1.0 + 1.0 / 2.5)))));
+    CHECK(crit == bpcm::test::rel(2.0 * std::sqrt(mstar / (kn * (1.0 + 1.0 / 2.5)))));
     const double limit = 2.0 * std::sqrt(mstar / kn);
     s.set_time_step(factor * (of_estimate ? crit : limit), !of_estimate);
     const double e0 = s.particles.kinetic_energy();
@@ -278,7 +280,7 @@ void check_hooke_friction() {
   const double travel = sys.particles.x[0][0] - x0[0];
   const double expected = v0 * v0 / (2.0 * mu * 9.81);
   MESSAGE(D, "D hooke/history: stopping distance ", travel, " m, v0²/(2μg) ", expected, " m");
-  CHECK(travel == doctest::Approx(expected).epsilon(1e-2));
+  CHECK(travel == bpcm::test::rel(expected).epsilon(1e-2));
   CHECK(std::abs(sys.particles.v[0][0]) < 1e-3 * v0);
 }
 
@@ -312,10 +314,10 @@ TEST_CASE("a moving block drags a particle by friction until it moves with the b
   const double mu_g = std::tan(20.0 * pi / 180.0) * 9.81;
   sys.run_until(0.05);
   const double t1 = sys.time;
-  CHECK(sys.particles.v[0].x() == doctest::Approx(mu_g * t1).epsilon(1e-2));
+  CHECK(sys.particles.v[0].x() == bpcm::test::rel(mu_g * t1).epsilon(1e-2));
   sys.run_until(1.5 * speed / mu_g);
-  CHECK(sys.particles.v[0].x() == doctest::Approx(speed).epsilon(1e-3));
-  CHECK(sys.block_nodes.x[0].x() == doctest::Approx(-5.0 + speed * sys.time));
+  CHECK(sys.particles.v[0].x() == bpcm::test::rel(speed).epsilon(1e-3));
+  CHECK(sys.block_nodes.x[0].x() == bpcm::test::rel(-5.0 + speed * sys.time));
 }
 
 TEST_CASE("local damping on particles scales a free particle's acceleration by 1 − α") {
@@ -327,8 +329,8 @@ TEST_CASE("local damping on particles scales a free particle's acceleration by 1
   sys.run_until(0.5);
   // the first step is a half kick from rest, undamped (v = 0 has no sign), then (1 − α) a Δt
   const double steps = std::round(sys.time / 1e-3);
-  CHECK(sys.particles.v[0].z() == doctest::Approx(-10.0 * 1e-3 * (0.5 + 0.7 * (steps - 1.0))));
-  CHECK(sys.particles.w[0].x() == doctest::Approx(1.0));
+  CHECK(sys.particles.v[0].z() == bpcm::test::rel(-10.0 * 1e-3 * (0.5 + 0.7 * (steps - 1.0))));
+  CHECK(sys.particles.w[0].x() == bpcm::test::rel(1.0));
 }
 
 TEST_CASE("reusing broad-phase candidates within a Verlet skin gives bit-identical runs") {

@@ -2,6 +2,8 @@
 // viscous normal damping policy, energy over many undamped impacts, momentum to round-off.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <bpcm/law.hpp>
 #include <bpcm/mesh/structured.hpp>
 #include <bpcm/solve.hpp>
@@ -60,8 +62,8 @@ void check_duration() {
   MESSAGE(D, "D contact duration ", measured, " s, analytic ", tc, " s");
   CHECK(std::abs(measured - tc) < 1e-2 * tc);
   // elastic: the particles swap velocities
-  CHECK(sys.particles.v[0][0] == doctest::Approx(-1.0).epsilon(1e-3));
-  CHECK(sys.particles.v[1][0] == doctest::Approx(1.0).epsilon(1e-3));
+  CHECK(sys.particles.v[0][0] == bpcm::test::rel(-1.0).epsilon(1e-3));
+  CHECK(sys.particles.v[1][0] == bpcm::test::rel(1.0).epsilon(1e-3));
 }
 
 /// A particle dropped (no gravity, 1 m/s) on a fixed block with the brittle Mohr–Coulomb law and
@@ -108,7 +110,7 @@ TEST_CASE("normal impact: restitution from the viscous normal damping policy wit
     CHECK(std::abs(e2 - e) < 5e-3 * e);
     CHECK(std::abs(e3 - e) < 5e-3 * e);
   }
-  CHECK(viscous_normal_damping(0.5).zeta == doctest::Approx(0.21545).epsilon(1e-4));
+  CHECK(viscous_normal_damping(0.5).zeta == bpcm::test::rel(0.21545).epsilon(1e-4));
   CHECK_THROWS_AS(viscous_normal_damping(0.0), bpcm::error);
   CHECK_THROWS_AS(viscous_normal_damping(1.5), bpcm::error);
 }
