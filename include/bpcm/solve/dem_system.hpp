@@ -257,7 +257,7 @@ class dem_system {
     forces_.resize(contacts_.size());
     torque_.resize(2 * contacts_.size());
     // 1. Every contact on its own: kinematics, law, the torques on both particles.
-    BPCM_PARALLEL_FOR
+    BPCM_PARALLEL_FOR(nc)
     for (std::ptrdiff_t i = 0; i < nc; ++i) {
       const active_contact<D>& c = contacts_[static_cast<std::size_t>(i)];
       const params& p = params_of(c);
@@ -280,7 +280,7 @@ class dem_system {
     }
     // 2. Every particle gathers gravity and its contacts in ascending contact order.
     const index np = particles.size();
-    BPCM_PARALLEL_FOR
+    BPCM_PARALLEL_FOR(np)
     for (index q = 0; q < np; ++q) {
       vec<D> f = particles.fixed[q] ? vec<D>::Zero() : (particles.m[q] * gravity).eval();
       angular<D> t = dimension<D>::zero_angular();
@@ -434,6 +434,7 @@ class dem_system {
         contacts_.push_back(c);
       }
     }
+    const std::size_t pair_contacts = contacts_.size();
     particle_block_contacts<D>(particles.x, particles.r, block_nodes.x, facets_,
                                candidates_.particle_facet, contact_tolerance, block_hits_);
     if constexpr (bonding_contact_law<Law, D>) add_intact_bonds();
@@ -450,7 +451,9 @@ class dem_system {
     const auto by_key = [](const active_contact<D>& x, const active_contact<D>& y) {
       return x.key < y.key;
     };
-    if (!std::is_sorted(contacts_.begin(), contacts_.end(), by_key))
+    // Pair contacts follow the sorted candidates; only bonds or block contacts need a sort.
+    if (contacts_.size() != pair_contacts &&
+        !std::is_sorted(contacts_.begin(), contacts_.end(), by_key))
       std::sort(contacts_.begin(), contacts_.end(), by_key);
     keys_.clear();
     for (const auto& c : contacts_) keys_.push_back(c.key);

@@ -6,14 +6,22 @@
 /// number of threads (no atomics, no reductions whose order depends on the schedule). Without
 /// OpenMP the loops run serially and the pragma disappears (no unknown-pragma warning).
 
+#define BPCM_PRAGMA(x) _Pragma(#x)
 #if defined(_OPENMP)
 #include <omp.h>
-#define BPCM_PARALLEL_FOR _Pragma("omp parallel for schedule(static)")
+/// A loop of `n` iterations shared between threads; small loops stay serial, since starting
+/// a parallel region costs far more than a few hundred particles' work (and much more on an
+/// oversubscribed machine).
+#define BPCM_PARALLEL_FOR(n) \
+  BPCM_PRAGMA(omp parallel for schedule(static) if ((n) >= ::bpcm::parallel_min_iterations))
 #else
-#define BPCM_PARALLEL_FOR
+#define BPCM_PARALLEL_FOR(n)
 #endif
 
 namespace bpcm {
+
+/// Loops shorter than this run serially (solve/parallel.hpp).
+inline constexpr long parallel_min_iterations = 4096;
 
 /// Threads the parallel loops will use (1 without OpenMP).
 inline int parallel_threads() {

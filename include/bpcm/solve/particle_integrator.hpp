@@ -32,7 +32,7 @@ void leapfrog_particles(particle_store<D>& ps, double dt, const Damping& damping
                         bool lock_rotation, double kick = 1.0) {
   const double h = kick * dt;
   const index n = ps.size();
-  BPCM_PARALLEL_FOR
+  BPCM_PARALLEL_FOR(n)
   for (index i = 0; i < n; ++i) {
     if (ps.fixed[i] == frozen_particle) continue;
     if (!ps.fixed[i]) {
