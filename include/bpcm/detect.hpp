@@ -8,5 +8,6 @@
 #include "bpcm/detect/candidates.hpp"
 #include "bpcm/detect/particle_block.hpp"
 #include "bpcm/detect/particle_pair.hpp"
+#include "bpcm/detect/periodic.hpp"
 #include "bpcm/detect/pocm.hpp"
 #include "bpcm/detect/verlet.hpp"
