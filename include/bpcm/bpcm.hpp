@@ -12,4 +12,5 @@
 #include "bpcm/law.hpp"
 #include "bpcm/mesh.hpp"
 #include "bpcm/particle.hpp"
+#include "bpcm/reliability.hpp"
 #include "bpcm/solve.hpp"
