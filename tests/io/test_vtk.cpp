@@ -28,9 +28,9 @@ TEST_CASE("vtu frame round trip through an independent VTK reader") {
   fs::remove_all(dir);
   bpcm::vtk::unstructured_grid grid;
   // Two triangles (a unit square) and three particles as vertices.
-  for (auto p : {Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0), Eigen::Vector2d(1, 1),
-                 Eigen::Vector2d(0, 1), Eigen::Vector2d(2, 0.5), Eigen::Vector2d(2, 1.5),
-                 Eigen::Vector2d(2.5, 1)})
+  for (auto p :
+       {Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0), Eigen::Vector2d(1, 1), Eigen::Vector2d(0, 1),
+        Eigen::Vector2d(2, 0.5), Eigen::Vector2d(2, 1.5), Eigen::Vector2d(2.5, 1)})
     grid.add_point(p);
   grid.add_cell(bpcm::vtk::cell_type::triangle, std::array<int, 3>{0, 1, 2});
   grid.add_cell(bpcm::vtk::cell_type::triangle, std::array<int, 3>{0, 2, 3});
@@ -53,9 +53,8 @@ TEST_CASE("vtu frame round trip through an independent VTK reader") {
   CHECK(text.str().find("timestep=\"0.5\"") != std::string::npos);
   CHECK(text.str().find("file=\"frame_0000.vtu\"") != std::string::npos);
 
-  const std::string summary =
-      run(std::string(BPCM_PYTHON) + " " + BPCM_SOURCE_DIR + "/scripts/vtu_summary.py " +
-          frame.string() + " 2>&1");
+  const std::string summary = run(std::string(BPCM_PYTHON) + " " + BPCM_SOURCE_DIR +
+                                  "/scripts/vtu_summary.py " + frame.string() + " 2>&1");
   INFO(summary);
   CHECK(summary.find("points 7") != std::string::npos);
   CHECK(summary.find("cells triangle 2") != std::string::npos);
