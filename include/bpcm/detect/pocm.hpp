@@ -51,6 +51,12 @@ namespace bpcm {
 class pocm {
  public:
   /// `cell_size` > 0 fixes the cell edge length; 0 chooses it from the radii at every call.
+  /// The widest particle region the grid holds, in cells per axis. Cell indices are int64 and
+  /// the float-to-integer conversion is undefined past 2^63 ≈ 9.2e18; 1e18 leaves room for the
+  /// + 1 of the cell counts. With the default cell size (the widest particle box), particles of
+  /// radius 0.1 m may lie up to 2e17 m apart.
+  static constexpr double max_cells_per_axis = 1e18;
+
   explicit pocm(double cell_size = 0.0) : fixed_cell_(cell_size) {
     require(std::isfinite(cell_size) && cell_size >= 0.0, "pocm: cell size must be >= 0, got ",
             cell_size);
@@ -95,6 +101,14 @@ class pocm {
     const double h = fixed_cell_ > 0.0 ? fixed_cell_ : max_width;
     inv_h_ = 1.0 / h;
     for (int k = 0; k < D; ++k) origin_[k] = region_lo[k];
+    // Every cell index below is (x - region_lo) / h of a coordinate inside the region, converted
+    // to int64: that conversion is undefined beyond 2^63, so a region wider than
+    // max_cells_per_axis cells is rejected here (also when the width overflows to infinity).
+    // Rejected rather than clamped: such coordinates come from a run that has blown up, and
+    // clamped cells would silently drop or invent contacts.
+    for (int k = 0; k < D; ++k)
+      if (!((region_hi[k] - region_lo[k]) * inv_h_ < max_cells_per_axis))
+        fail_region<D>(centres, radii, margin, k, h, region_lo[k], region_hi[k]);
 
     // Facet boxes clipped to the particle region; facets outside it can touch no particle.
     const std::size_t m = facet_boxes.size();
@@ -114,25 +128,27 @@ class pocm {
     }
 
     // Particle boxes (caller's order for now), entry counts, and the bucket layout.
+    // Entry counts are summed in double (exact below 2^53): a product of D per-axis counts of
+    // up to max_cells_per_axis would wrap around in size_t.
     pbox_.resize(2 * D * n);
-    std::size_t entries = 0;
+    double particle_cells = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const aabb<D> b = particle_box<D>(centres[i], radii[i], margin);
       double* row = &pbox_[2 * D * i];
       for (int k = 0; k < D; ++k) row[k] = b.lo[k], row[D + k] = b.hi[k];
-      entries += cell_count<D>(row);
+      particle_cells += cell_count<D>(row);
     }
-    std::size_t fentries = 0;
+    double facet_cells = 0.0;
     for (std::size_t f = 0; f < m; ++f)
-      if (fkeep_[f]) fentries += cell_count<D>(&fbox_[2 * D * f]);
-    require(entries + fentries < static_cast<std::size_t>(std::numeric_limits<index>::max()),
-            "pocm: too many cell entries (", entries + fentries, ") for cell size ", h);
+      if (fkeep_[f]) facet_cells += cell_count<D>(&fbox_[2 * D * f]);
+    require(particle_cells + facet_cells < static_cast<double>(std::numeric_limits<index>::max()),
+            "pocm: too many cell entries (", particle_cells + facet_cells, ") for cell size ", h);
+    const auto entries = static_cast<std::size_t>(particle_cells);
+    const auto fentries = static_cast<std::size_t>(facet_cells);
     double dense_cells = 1.0;
     std::array<std::int64_t, D> cells_per_axis;
     for (int k = 0; k < D; ++k) {
       const double c = std::floor((region_hi[k] - region_lo[k]) * inv_h_) + 1.0;
-      require(c < 4.0e18, "pocm: the particle region spans too many cells (", c, ") along axis ", k,
-              " for cell size ", h);
       cells_per_axis[k] = static_cast<std::int64_t>(c);
       dense_cells *= c;
     }
@@ -229,11 +245,29 @@ class pocm {
   }
 
   template <int D>
-  std::size_t cell_count(const double* row) const {
-    std::size_t c = 1;
+  double cell_count(const double* row) const {
+    double c = 1.0;
     for (int k = 0; k < D; ++k)
-      c *= static_cast<std::size_t>(cell_of(row[D + k], k) - cell_of(row[k], k) + 1);
+      c *= static_cast<double>(cell_of(row[D + k], k) - cell_of(row[k], k) + 1);
     return c;
+  }
+
+  /// The error for a region too wide for the grid, naming the particles at both ends of axis k.
+  template <int D>
+  [[noreturn]] static void fail_region(span_of<vec<D>> centres, span_of<double> radii,
+                                       double margin, int k, double h, double lo, double hi) {
+    const std::size_t n = centres.size();
+    std::size_t first = n, last = n;  // the first particle at each end
+    for (std::size_t i = 0; i < n; ++i) {
+      const aabb<D> b = particle_box<D>(centres[i], radii[i], margin);
+      if (first == n && b.lo[k] == lo) first = i;
+      if (last == n && b.hi[k] == hi) last = i;
+    }
+    const char axis = "xyz"[k];
+    fail("pocm: particles ", first, " (", axis, " = ", centres[first][k], ", radius ", radii[first],
+         ") and ", last, " (", axis, " = ", centres[last][k], ", radius ", radii[last], ") span ",
+         (hi - lo) / h, " cells of ", h, " along ", axis, ", more than the grid's ",
+         max_cells_per_axis, " (coordinates this far apart mean the run has blown up)");
   }
 
   template <int D>
@@ -319,18 +353,21 @@ class pocm {
     v.erase(std::unique(v.begin(), v.end()), v.end());
   }
 
-  // Closed-interval overlap, evaluated without early exits (fewer mispredicted branches).
+  // Closed-interval overlap, evaluated without early exits (fewer mispredicted branches): the
+  // comparisons are combined as integers with `&` on purpose, so that no `&&` short-circuits.
   template <int D>
   static bool overlap(const double* a, const double* b) {
-    bool ok = true;
-    for (int k = 0; k < D; ++k) ok &= (a[k] <= b[D + k]) & (b[k] <= a[D + k]);
-    return ok;
+    unsigned ok = 1;
+    for (int k = 0; k < D; ++k)
+      ok &= static_cast<unsigned>(a[k] <= b[D + k]) & static_cast<unsigned>(b[k] <= a[D + k]);
+    return ok != 0;
   }
   template <int D>
   static bool overlap_box(const double* a, const aabb<D>& b) {
-    bool ok = true;
-    for (int k = 0; k < D; ++k) ok &= (a[k] <= b.hi[k]) & (b.lo[k] <= a[D + k]);
-    return ok;
+    unsigned ok = 1;
+    for (int k = 0; k < D; ++k)
+      ok &= static_cast<unsigned>(a[k] <= b.hi[k]) & static_cast<unsigned>(b.lo[k] <= a[D + k]);
+    return ok != 0;
   }
   double fixed_cell_;
   statistics stats_;
