@@ -155,3 +155,102 @@ TEST_CASE("a block slides down a fixed incline by semi-spring contact: s = a t²
   CHECK(m.block_contacts().size() > 0);
   CHECK(std::abs(s / s_exact - 1.0) < 0.01);
 }
+
+namespace {
+struct cluster_elastic_2d {
+  static constexpr int dim = 2;
+  using element = tri3;
+  using block_law = linear_elastic;
+  using contact_law = brittle_mohr_coulomb;
+  using generation = random_cluster;
+};
+struct cluster_elastic_3d {
+  static constexpr int dim = 3;
+  using element = tet4;
+  using block_law = linear_elastic;
+  using contact_law = brittle_mohr_coulomb;
+  using generation = random_cluster;
+};
+
+template <int D>
+block_material<linear_elastic> elastic_rock() {
+  return {2500.0, linear_elastic::params(elastic_moduli::from_young_poisson(1e9, 0.25))};
+}
+}  // namespace
+
+// Eq. 30 in discrete form: the contacts a cluster forms across each side of its element carry,
+// together, the force σ n |side| the element carried there, and contacts inside the cluster
+// start stress-free, so the replacement kicks neither the neighbours nor the cluster.
+TEST_CASE_TEMPLATE("Eq. 30: a cluster takes over its element's stress side by side", T,
+                   cluster_elastic_2d, cluster_elastic_3d) {
+  constexpr int D = T::dim;
+  model<T> m(7);
+  const vec<D> lo = vec<D>::Zero(), hi = vec<D>::Ones();
+  if constexpr (D == 2)
+    m.add_block(structured_rectangle(lo, hi, 3, 3), elastic_rock<D>(), 0);
+  else
+    m.add_block(structured_box(lo, hi, 3, 3, 3), elastic_rock<D>(), 0);
+  m.set_contact(0, 0, brittle_mohr_coulomb::from(rock_contacts()));
+  m.generation_params.count = 40;
+  voigt sigma;
+  sigma << -2e6, -1e6, -1.5e6, 0.3e6, -0.4e6, 0.5e6;  // xx yy zz yz xz xy
+  if constexpr (D == 2) sigma[3] = sigma[4] = 0.0;
+  for (bpcm::index e = 0; e < m.blocks.elements.size(); ++e) m.blocks.elements.stress[e] = sigma;
+  // The element whose centroid is nearest the centre has a neighbour across every side.
+  bpcm::index e = 0;
+  double nearest = 1e9;
+  element_snapshot<D> snap;
+  for (bpcm::index k = 0; k < m.blocks.elements.size(); ++k) {
+    element_snapshot<D> s;
+    for (int j = 0; j <= D; ++j) {
+      s.x[j] = m.blocks.nodes.x[m.blocks.elements.nodes[k][j]];
+      s.v[j].setZero();
+    }
+    const double d = (s.centroid() - 0.5 * hi).norm();
+    if (d < nearest) nearest = d, e = k, snap = s;
+  }
+  m.replace(e);
+  m.stable_time_step();  // detects the new contacts and loads them
+  std::array<vec<D>, D + 1> side_force;
+  std::array<int, D + 1> side_contacts{};
+  for (auto& f : side_force) f.setZero();
+  vec<D> net = vec<D>::Zero();
+  int internal = 0;
+  const auto& contacts = m.particle_contacts();
+  for (std::size_t i = 0; i < contacts.size(); ++i) {
+    const auto& c = contacts[i];
+    const auto& s = m.particle_history().state(static_cast<bpcm::index>(i));
+    const bool pair = c.key.kind == contact_kind::particle_particle;
+    const bool a_in = m.particle_origin[c.key.a] == e;
+    const bool b_in = pair && m.particle_origin[c.key.b] == e;
+    if (a_in && b_in) {
+      ++internal;
+      CHECK(s.fn == 0.0);
+      CHECK(s.fs.norm() == 0.0);
+      CHECK(s.tensile > 0.0);  // bonded with the block's strength
+      continue;
+    }
+    if (!a_in && !b_in) continue;
+    // Force on the cluster's particle: on body 2 it is fn n + fs.
+    const vec<D> on_body_2 = s.fn * c.normal + s.fs;
+    const vec<D> f = pair && a_in ? vec<D>(-on_body_2) : on_body_2;
+    int side = 0;
+    double excess = -1e9;
+    for (int k = 0; k <= D; ++k) {
+      const auto [n, offset] = snap.facet_plane(k);
+      if (n.dot(c.point) - offset > excess) excess = n.dot(c.point) - offset, side = k;
+    }
+    side_force[side] += f;
+    ++side_contacts[side];
+    net += f;
+  }
+  CHECK(internal > 0);
+  const double scale = sigma.cwiseAbs().maxCoeff() * snap.facet_measure(0);
+  for (int k = 0; k <= D; ++k) {
+    REQUIRE(side_contacts[k] > 0);
+    const auto [n, offset] = snap.facet_plane(k);
+    const vec<D> expected = snap.facet_measure(k) * traction<D>(sigma, n);
+    CHECK((side_force[k] - expected).norm() < 1e-12 * scale);
+  }
+  CHECK(net.norm() < 1e-12 * scale);
+}

@@ -73,6 +73,11 @@ TEST_CASE("a uniaxial run with replacement is bit-identical when repeated with t
   for (std::size_t i = 0; i < a.particles.size(); ++i)
     same = same && a.particles[i] == b.particles[i];
   CHECK(same);
+  // The clusters take over their elements' stress without a kick (Eq. 30 side by side): the
+  // peak is that of the block-only run and the sample softens after it, with no second peak.
+  const outcome none = ucs<bpcm::single_particle>(uniaxial::replacement_mode::none, 7, 200);
+  CHECK(std::abs(a.r.peak_stress / none.r.peak_stress - 1.0) <= 0.02);
+  CHECK(a.r.stress.back() < 0.5 * a.r.peak_stress);
   // Another seed places the cluster particles elsewhere (the seed is what makes it repeat).
   const outcome c = ucs<bpcm::random_cluster>(uniaxial::replacement_mode::cluster, 8, 200);
   REQUIRE(c.replaced > 0);

@@ -104,6 +104,17 @@ struct element_snapshot {
     if (n.dot(x[f] - c[0]) > 0.0) n = -n;
     return {n, n.dot(c[0])};
   }
+  /// Measure of facet f (opposite node f): its length in 2D, its area in 3D.
+  double facet_measure(int f) const {
+    std::array<vec<D>, D> c;
+    for (int i = 0, k = 0; i <= D; ++i)
+      if (i != f) c[k++] = x[i];
+    if constexpr (D == 2) {
+      return (c[1] - c[0]).norm();
+    } else {
+      return 0.5 * (c[1] - c[0]).cross(c[2] - c[0]).norm();
+    }
+  }
   /// Distance from p to the nearest side (positive inside).
   double inner_distance(const vec<D>& p) const {
     double d = std::numeric_limits<double>::infinity();
