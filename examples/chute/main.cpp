@@ -93,6 +93,7 @@ int run(const options& o) {
   sys.gravity[0] = std::sin(tilt);
   sys.gravity[D - 1] = -std::cos(tilt);
   sys.skin = verlet_skin<D>(o.skin);
+  sys.integrate_orientation = false;  // LAMMPS's sphere style has no orientation either
   sys.set_time_step(1.0e-4, true);
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -106,7 +107,8 @@ int run(const options& o) {
           (0.5 * (v_before[static_cast<std::size_t>(i)] + sys.particles.v[i])).squaredNorm();
   const double n = static_cast<double>(sys.particles.size());
   const double seconds = std::chrono::duration<double>(t1 - t0).count();
-  std::printf("contacts=%zu\n", sys.contacts().size());
+  std::printf("contacts=%zu candidates=%zu rebuilds=%ld\n", sys.contacts().size(),
+              sys.candidate_count(), sys.rebuilds());
   std::printf("particles=%zu steps=%ld seconds=%.4f particle_steps_per_s=%.6g threads=%d ke=%.9g\n",
               static_cast<std::size_t>(n), o.steps, seconds,
               n * static_cast<double>(o.steps) / seconds, parallel_threads(), ke / n);

@@ -46,6 +46,7 @@
 #include "bpcm/particle/particle_store.hpp"
 #include "bpcm/solve/contact_history.hpp"
 #include "bpcm/solve/damping.hpp"
+#include "bpcm/solve/pair_contact_list.hpp"
 #include "bpcm/solve/parallel.hpp"
 #include "bpcm/solve/particle_integrator.hpp"
 #include "bpcm/solve/time_step.hpp"
@@ -79,6 +80,9 @@ class dem_system {
   Damping damping;
   BroadPhase broad;
   bool lock_rotation = false;
+  /// Integrate the orientation (angle, quaternion) of the particles. Contacts of spheres do not
+  /// depend on it; switch it off when nobody reads particles.q (saves the quaternion update).
+  bool integrate_orientation = true;
   double contact_tolerance = 0.0;  ///< paper Eq. 2
   /// Broad-phase candidates are reused until something moved more than half this skin
   /// (detect/verlet.hpp); 0 rebuilds them whenever anything moved.
@@ -157,8 +161,11 @@ class dem_system {
             "bond: bad particle pair (", a, ", ", b, ") for ", particles.size(), " particles");
     if (a > b) std::swap(a, b);
     const params& p = contact_params(particles.material[a], particles.material[b]);
-    history_.insert({a, b, contact_kind::particle_particle}, Law::template bonded_state<D>(p));
+    pending_bonds_.insert({a, b, contact_kind::particle_particle},
+                          Law::template bonded_state<D>(p));
+    skin.invalidate();  // the next rebuild makes the bond a candidate
     detected_ = false;
+    ++version_;
   }
 
   /// Stable step 2/√(max λ) from the current contacts and, for every particle, one contact with
@@ -166,11 +173,11 @@ class dem_system {
   /// tangential springs are summed, which is conservative by up to √(1 + (1 + m r²/I) k_t/k_n)
   /// for a single contact.
   double critical_time_step() {
-    if (!detected_) detect();
+    if (!detected_) detect_geometry();
     const double lever = lock_rotation ? 0.0 : 1.0 / dimension<D>::inertia_factor;
     stable_step_bound bound(static_cast<std::size_t>(particles.size()));
     const double inf = std::numeric_limits<double>::infinity();
-    for (const auto& c : contacts_) {
+    for (const auto& c : contacts()) {
       const contact_kinematics<D> k = kinematics(c, 0.0);
       const contact_stiffness s = Law::template stiffness<D>(params_of(c), k);
       if (c.key.kind == contact_kind::particle_block) {
@@ -251,63 +258,25 @@ class dem_system {
   template <damping_policy Damp>
   void step_with(const Damp& damp) {
     if (dt_ <= 0.0) use_stable_time_step();
-    detect();
+    if (skin.needs_rebuild(particles.x, block_nodes.x)) rebuild();
+    detect_blocks();
     block_nodes.clear_forces();
-    const auto nc = static_cast<std::ptrdiff_t>(contacts_.size());
-    forces_.resize(contacts_.size());
-    torque_.resize(2 * contacts_.size());
-    // 1. Every contact on its own: kinematics, law, the torques on both particles.
-    BPCM_PARALLEL_FOR(nc)
-    for (std::ptrdiff_t i = 0; i < nc; ++i) {
-      const active_contact<D>& c = contacts_[static_cast<std::size_t>(i)];
-      const params& p = params_of(c);
-      contact_kinematics<D> k = kinematics(c, dt_);
-      if constexpr (contact_damping_policy<Damp>)
-        k.normal_dashpot =
-            damp.normal_dashpot(Law::template stiffness<D>(p, k).normal, k.reduced_mass, dt_);
-      const contact_force<D> f =
-          Law::template force<D>(p, history_.state(static_cast<index>(i)), k);
-      forces_[static_cast<std::size_t>(i)] = f;
-      // Slot 2i: the particle that takes +F (pair: b, at its image; particle–block: the
-      // particle); slot 2i + 1: particle a of a pair, which takes −F.
-      if (c.key.kind == contact_kind::particle_block) {
-        torque_[2 * i] = dimension<D>::torque(c.point - particles.x[c.key.a], f.force);
-      } else {
-        torque_[2 * i] = dimension<D>::torque(c.point - (particles.x[c.key.b] + c.shift), f.force);
-        torque_[2 * i + 1] =
-            dimension<D>::torque(c.point - particles.x[c.key.a], (-f.force).eval());
-      }
+    // 1.–2. Pairs: narrow phase, kinematics, law and torques per candidate, then the sums per
+    // particle in ascending candidate order. One thread adds each pair's force to both particles
+    // as it goes; several threads write per-pair slots that every particle gathers through its
+    // CSR list. Both add the same terms in the same order, so the results are bit-identical.
+    if (parallel_threads() > 1 && pairs_.size() >= parallel_min_iterations) {
+      pair_forces<true>(damp);
+    } else {
+      pair_forces<false>(damp);
     }
-    // 2. Every particle gathers gravity and its contacts in ascending contact order.
-    const index np = particles.size();
-    BPCM_PARALLEL_FOR(np)
-    for (index q = 0; q < np; ++q) {
-      vec<D> f = particles.fixed[q] ? vec<D>::Zero() : (particles.m[q] * gravity).eval();
-      angular<D> t = dimension<D>::zero_angular();
-      for (index e = by_particle_offset_[q]; e < by_particle_offset_[q + 1]; ++e) {
-        const index slot = by_particle_[static_cast<std::size_t>(e)];
-        const contact_force<D>& cf = forces_[static_cast<std::size_t>(slot >> 1)];
-        if (slot & 1) {
-          f += -cf.force;
-        } else {
-          f += cf.force;
-        }
-        t += torque_[static_cast<std::size_t>(slot)];
-      }
-      particles.f[q] = f;
-      particles.torque[q] = t;
-    }
-    // 3. Reactions on the block nodes, in contact order (serial: nodes are shared).
-    for (std::size_t i = 0; i < contacts_.size(); ++i) {
-      const active_contact<D>& c = contacts_[i];
-      if (c.key.kind != contact_kind::particle_block) continue;
-      for (int j = 0; j < c.node_count; ++j)
-        block_nodes.f[c.nodes[j]] -= c.weights[j] * forces_[i].force;
-    }
-    leapfrog_particles<D>(particles, dt_, damp, lock_rotation, kick_);
+    block_forces(damp);
+    leapfrog_particles<D>(particles, dt_, damp, {lock_rotation, integrate_orientation}, kick_);
     kick_ = 1.0;
     for (index n = 0; n < block_nodes.size(); ++n) block_nodes.x[n] += dt_ * block_nodes.v[n];
     time += dt_;
+    detected_ = true;
+    ++version_;
   }
 
   /// Steps until `t_end` (the last step ends within half a step of it).
@@ -341,19 +310,44 @@ class dem_system {
     restart_from_rest();
   }
 
-  /// Contacts of the last step, in key order, with their forces and states.
-  const std::vector<active_contact<D>>& contacts() const { return contacts_; }
-  const std::vector<contact_force<D>>& contact_forces() const { return forces_; }
-  const contact_history<state>& history() const { return history_; }
+  /// Contacts of the last step, in key order, with their forces and states. The per-step
+  /// storage is per candidate (solve/pair_contact_list.hpp); these views collect the contacts
+  /// on demand and are kept until the next step.
+  const std::vector<active_contact<D>>& contacts() const {
+    refresh_view();
+    return view_contacts_;
+  }
+  const std::vector<contact_force<D>>& contact_forces() const {
+    refresh_view();
+    return view_forces_;
+  }
+  const contact_history<state>& history() const {
+    refresh_view();
+    return view_history_;
+  }
   const std::vector<facet<D>>& facets() const { return facets_; }
+  /// Number of Verlet candidate pairs (touching or not) of the last rebuild.
+  std::size_t candidate_count() const { return pairs_.size(); }
+  /// Number of broad-phase rebuilds so far.
+  long rebuilds() const { return rebuilds_; }
 
  private:
+  static constexpr bool bonding = bonding_contact_law<Law, D>;
+
   const params& params_of(const active_contact<D>& c) const {
     if (c.key.kind == contact_kind::particle_block)
       return contact_params(particles.material[c.key.a], cell_material_[c.key.b]);
     return contact_params(particles.material[c.key.a], particles.material[c.key.b]);
   }
 
+  double reduced_mass(index a, index b) const {
+    const double ma = particles.m[a], mb = particles.m[b];
+    if (particles.fixed[a] && !particles.fixed[b]) return mb;
+    if (particles.fixed[b] && !particles.fixed[a]) return ma;
+    return ma * mb / (ma + mb);
+  }
+
+  /// Kinematics of a collected contact (critical_time_step; the step kernels inline their own).
   contact_kinematics<D> kinematics(const active_contact<D>& c, double dt) const {
     contact_kinematics<D> k;
     k.kind = c.key.kind;
@@ -378,16 +372,189 @@ class dem_system {
       k.du = (vb - va) * dt;
       k.radius_1 = particles.r[a];
       k.radius_2 = particles.r[b];
-      const double ma = particles.m[a], mb = particles.m[b];
-      if (particles.fixed[a] && !particles.fixed[b]) {
-        k.reduced_mass = mb;
-      } else if (particles.fixed[b] && !particles.fixed[a]) {
-        k.reduced_mass = ma;
-      } else {
-        k.reduced_mass = ma * mb / (ma + mb);
-      }
+      k.reduced_mass = reduced_mass(a, b);
     }
     return k;
+  }
+
+  /// The geometry of a particle pair in contact (particle_particle of
+  /// geometry/narrow_phase.hpp, with the same arithmetic).
+  struct pair_geometry {
+    vec<D> normal;  ///< a → b
+    vec<D> point;
+    double overlap;
+  };
+
+  /// Narrow phase of candidate e at positions `x`: false when the two are farther apart than
+  /// the contact reach, unless `held` (an intact bond holds them at any distance).
+  bool pair_contact(std::size_t e, const vec<D>* x, bool held, pair_geometry& g) const {
+    const index a = pairs_.a[e], b = pairs_.b[e];
+    const vec<D> xa = x[a];
+    const vec<D> d = (x[b] + image_.shift[pairs_.image[e]]) - xa;
+    const double dist2 = d.squaredNorm();
+    const double ra = particles.r[a], rb = particles.r[b];
+    const double reach = ra + rb + contact_tolerance;
+    if (!held && dist2 > reach * reach) return false;
+    const double dist = std::sqrt(dist2);
+    if (!held && !(dist <= reach)) return false;
+    if (!(dist > 0.0)) coincident(a, b);
+    g.normal = d * (1.0 / dist);  // one division instead of D
+    const double gap = dist - ra - rb;
+    g.point = xa + (ra + 0.5 * gap) * g.normal;
+    g.overlap = -gap;
+    return true;
+  }
+
+  [[noreturn, gnu::noinline, gnu::cold]] void coincident(index a, index b) const {
+    fail("particles ", a, " and ", b, " have coincident centres at (", particles.x[a].transpose(),
+         ")");
+  }
+
+  /// A candidate that left contact: its state restarts fresh (a vanished contact's state is
+  /// dropped), its force and torque slots read zero.
+  void leave_contact(std::size_t e) {
+    pairs_.active[e] = 0;
+    pairs_.state[e] = state{};
+    pairs_.force[e] = contact_force<D>{};
+    pairs_.torque_a[e] = dimension<D>::zero_angular();
+    pairs_.torque_b[e] = dimension<D>::zero_angular();
+  }
+
+  /// Candidates are processed in blocks: a branch-free pass marks the ones in contact and
+  /// lists them, then the force pass runs over that list only (no unpredictable in/out branch
+  /// per candidate), while the block's data are still in cache.
+  static constexpr std::size_t pair_block = 256;
+
+  /// The force kernel over all candidates; Gather: per-pair slots and a per-particle gather
+  /// (threads), otherwise forces added to both particles as they are found (one thread).
+  /// Flattened: the law and the vector algebra inline into one loop body.
+  template <bool Gather, class Damp>
+  [[gnu::flatten]] void pair_forces(const Damp& damp) {
+    const index np = particles.size();
+    const std::size_t ne = pairs_.size();
+    const auto blocks = static_cast<std::ptrdiff_t>((ne + pair_block - 1) / pair_block);
+    const double dt = dt_;
+    const double tol = contact_tolerance;
+    const vec<D>* x = particles.x.data();
+    const double* r = particles.r.data();
+    const index* pa = pairs_.a.data();
+    const index* pb = pairs_.b.data();
+    const std::uint8_t* image = pairs_.image.data();
+    std::uint8_t* active = pairs_.active.data();
+    // One material with its parameters set: no table look-up per contact.
+    const bool single = materials_ == 1 && set_[0] &&
+                        std::all_of(particles.material.begin(), particles.material.end(),
+                                    [](int m) { return m == 0; });
+    if constexpr (!Gather) {
+      for (index q = 0; q < np; ++q) {
+        particles.f[q] = particles.fixed[q] ? vec<D>::Zero() : (particles.m[q] * gravity).eval();
+        particles.torque[q] = dimension<D>::zero_angular();
+      }
+    }
+    BPCM_PARALLEL_FOR(Gather ? static_cast<std::ptrdiff_t>(ne) : 0)
+    for (std::ptrdiff_t k = 0; k < blocks; ++k) {
+      const std::size_t lo = static_cast<std::size_t>(k) * pair_block;
+      const std::size_t hi = std::min(ne, lo + pair_block);
+      std::array<std::uint32_t, pair_block> hit;
+      std::size_t hits = 0;
+      for (std::size_t e = lo; e < hi; ++e) {
+        const index a = pa[e], b = pb[e];
+        const vec<D> d = (x[b] + image_.shift[image[e]]) - x[a];
+        const double reach = r[a] + r[b] + tol;
+        bool touch = d.squaredNorm() <= reach * reach;
+        if constexpr (bonding) touch = touch || Law::template intact<D>(pairs_.state[e]);
+        hit[hits] = static_cast<std::uint32_t>(e);
+        hits += touch;
+        if (active[e] && !touch) leave_contact(e);  // rare: a contact opened
+        active[e] = touch;
+      }
+      for (std::size_t j = 0; j < hits; ++j) {
+        const std::size_t e = hit[j];
+        bool held = false;
+        if constexpr (bonding) held = Law::template intact<D>(pairs_.state[e]);
+        pair_geometry g;
+        if (!pair_contact(e, x, held, g)) {  // only at the rounding edge of the first test
+          leave_contact(e);
+          continue;
+        }
+        const index a = pa[e], b = pb[e];
+        const params& p =
+            single ? table_[0] : contact_params(particles.material[a], particles.material[b]);
+        const vec<D> ra = g.point - x[a];
+        const vec<D> rb = g.point - (x[b] + image_.shift[image[e]]);
+        contact_kinematics<D> kin;
+        kin.kind = contact_kind::particle_particle;
+        kin.normal = g.normal;
+        kin.overlap = g.overlap;
+        kin.dt = dt;
+        const vec<D> va = particles.v[a] + dimension<D>::spin_velocity(particles.w[a], ra);
+        const vec<D> vb = particles.v[b] + dimension<D>::spin_velocity(particles.w[b], rb);
+        kin.du = (vb - va) * dt;
+        kin.radius_1 = r[a];
+        kin.radius_2 = r[b];
+        kin.reduced_mass = pairs_.reduced_mass[e];
+        if constexpr (contact_damping_policy<Damp>)
+          kin.normal_dashpot =
+              damp.normal_dashpot(Law::template stiffness<D>(p, kin).normal, kin.reduced_mass, dt);
+        const contact_force<D> f = Law::template force<D>(p, pairs_.state[e], kin);
+        pairs_.force[e] = f;
+        const angular<D> tb = dimension<D>::torque(rb, f.force);
+        const angular<D> ta = dimension<D>::torque(ra, (-f.force).eval());
+        if constexpr (Gather) {
+          pairs_.torque_a[e] = ta;
+          pairs_.torque_b[e] = tb;
+        } else {
+          particles.f[b] += f.force;
+          particles.torque[b] += tb;
+          particles.f[a] += -f.force;
+          particles.torque[a] += ta;
+        }
+      }
+    }
+    if constexpr (Gather) {
+      BPCM_PARALLEL_FOR(np)
+      for (index q = 0; q < np; ++q) {
+        vec<D> f = particles.fixed[q] ? vec<D>::Zero() : (particles.m[q] * gravity).eval();
+        angular<D> t = dimension<D>::zero_angular();
+        const auto end = pairs_.offset[static_cast<std::size_t>(q) + 1];
+        for (index s = pairs_.offset[static_cast<std::size_t>(q)]; s < end; ++s) {
+          const index slot = pairs_.entries[static_cast<std::size_t>(s)];
+          const auto e = static_cast<std::size_t>(slot >> 1);
+          if (slot & 1) {
+            f += -pairs_.force[e].force;
+            t += pairs_.torque_a[e];
+          } else {
+            f += pairs_.force[e].force;
+            t += pairs_.torque_b[e];
+          }
+        }
+        particles.f[q] = f;
+        particles.torque[q] = t;
+      }
+    }
+    x_step_.assign(particles.x.begin(), particles.x.end());
+  }
+
+  /// Particle–block contacts: kinematics, law, torques, added after the pairs (serial, in
+  /// contact order), and the reactions on the block nodes.
+  template <class Damp>
+  void block_forces(const Damp& damp) {
+    block_force_.resize(block_contacts_.size());
+    for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
+      const active_contact<D>& c = block_contacts_[i];
+      const params& p = params_of(c);
+      contact_kinematics<D> k = kinematics(c, dt_);
+      if constexpr (contact_damping_policy<Damp>)
+        k.normal_dashpot =
+            damp.normal_dashpot(Law::template stiffness<D>(p, k).normal, k.reduced_mass, dt_);
+      const contact_force<D> f =
+          Law::template force<D>(p, block_history_.state(static_cast<index>(i)), k);
+      block_force_[i] = f;
+      const index q = c.key.a;
+      particles.f[q] += f.force;
+      particles.torque[q] += dimension<D>::torque(c.point - particles.x[q], f.force);
+      for (int j = 0; j < c.node_count; ++j) block_nodes.f[c.nodes[j]] -= c.weights[j] * f.force;
+    }
   }
 
   /// Broad phase (with periodic images) when the Verlet skin says so; pairs of frozen
@@ -421,23 +588,83 @@ class dem_system {
     skin.rebuilt(particles.x, block_nodes.x);
   }
 
-  void detect() {
-    if (skin.needs_rebuild(particles.x, block_nodes.x)) find_candidates();
-    contacts_.clear();
-    for (const auto& pc : pair_candidates_) {
-      const vec<D> xb = particles.x[pc.b] + pc.shift;
-      if (auto hit = particle_particle<D>(particles.x[pc.a], particles.r[pc.a], xb,
-                                          particles.r[pc.b], contact_tolerance)) {
-        active_contact<D> c{
-            {pc.a, pc.b, contact_kind::particle_particle}, hit->normal, hit->point, -hit->gap};
-        c.shift = pc.shift;
-        contacts_.push_back(c);
-      }
+  /// Rebuilds the candidate pair list and moves the contact states onto it by key.
+  void rebuild() {
+    find_candidates();
+    image_.build(box);
+    pair_contact_list<D, state>& next = spare_;
+    next.clear_topology();
+    // Intact bonds stay candidates at any distance (the bond holds them until it breaks).
+    if constexpr (bonding) {
+      std::size_t extra = 0;
+      const auto add_bond = [&](index a, index b) {
+        const auto less = [](const periodic_pair<D>& p, std::pair<index, index> k) {
+          return std::pair{p.a, p.b} < k;
+        };
+        const auto end =
+            pair_candidates_.begin() + static_cast<std::ptrdiff_t>(pair_candidates_.size() - extra);
+        const auto it = std::lower_bound(pair_candidates_.begin(), end, std::pair{a, b}, less);
+        if (it != end && it->a == a && it->b == b) return;
+        pair_candidates_.push_back({a, b, vec<D>::Zero()});
+        ++extra;
+      };
+      for (std::size_t e = 0; e < pairs_.size(); ++e)
+        if (Law::template intact<D>(pairs_.state[e])) add_bond(pairs_.a[e], pairs_.b[e]);
+      for (const contact_key& k : pending_bonds_.keys()) add_bond(k.a, k.b);
+      if (extra > 0)
+        std::sort(pair_candidates_.begin(), pair_candidates_.end(),
+                  [](const periodic_pair<D>& p, const periodic_pair<D>& q) {
+                    return std::pair{p.a, p.b} < std::pair{q.a, q.b};
+                  });
     }
-    const std::size_t pair_contacts = contacts_.size();
+    const std::size_t ne = pair_candidates_.size();
+    next.a.resize(ne);
+    next.b.resize(ne);
+    next.image.resize(ne);
+    next.reduced_mass.resize(ne);
+    next.state.resize(ne);
+    next.active.resize(ne);
+    std::size_t old = 0;
+    for (std::size_t e = 0; e < ne; ++e) {
+      const periodic_pair<D>& pc = pair_candidates_[e];
+      const index a = pc.a, b = pc.b;
+      next.a[e] = a;
+      next.b[e] = b;
+      next.image[e] = box.any() ? image_.code(box, pc.shift) : periodic_image_table<D>::none;
+      next.reduced_mass[e] = reduced_mass(a, b);
+      // States of persisting pairs (both lists are sorted by (a, b)).
+      while (old < pairs_.size() && std::pair{pairs_.a[old], pairs_.b[old]} < std::pair{a, b})
+        ++old;
+      const bool kept = old < pairs_.size() && pairs_.a[old] == a && pairs_.b[old] == b;
+      next.state[e] = kept ? pairs_.state[old] : state{};
+      next.active[e] = kept ? pairs_.active[old] : std::uint8_t{0};
+    }
+    for (std::size_t h = 0; h < pending_bonds_.keys().size(); ++h) {
+      const contact_key& k = pending_bonds_.keys()[h];
+      const auto it = std::lower_bound(next.a.begin(), next.a.end(),
+                                       k.a);  // a ascending, then b within equal a
+      auto e = static_cast<std::size_t>(it - next.a.begin());
+      while (e < ne && next.a[e] == k.a && next.b[e] != k.b) ++e;
+      require(e < ne && next.a[e] == k.a, "bond (", k.a, ", ", k.b, ") lost at a rebuild");
+      next.state[e] = pending_bonds_.state(static_cast<index>(h));
+      next.active[e] = 1;
+    }
+    pending_bonds_.clear();
+    std::swap(pairs_, spare_);
+    pairs_.index_by_particle(static_cast<std::size_t>(particles.size()));
+    pairs_.reset_step_arrays();
+    ++rebuilds_;
+  }
+
+  /// Particle–block contacts at the current positions, with their history.
+  void detect_blocks() {
+    block_contacts_.clear();
+    if (facets_.empty()) {
+      if (block_history_.size() > 0) block_history_.clear();
+      return;
+    }
     particle_block_contacts<D>(particles.x, particles.r, block_nodes.x, facets_,
                                candidates_.particle_facet, contact_tolerance, block_hits_);
-    if constexpr (bonding_contact_law<Law, D>) add_intact_bonds();
     for (const auto& bc : block_hits_) {
       active_contact<D> c{{bc.particle, bc.cell, contact_kind::particle_block},
                           bc.hit.normal,
@@ -446,75 +673,98 @@ class dem_system {
       c.nodes = bc.nodes;
       c.weights = bc.hit.weights;
       c.node_count = bc.hit.node_count;
-      contacts_.push_back(c);
+      block_contacts_.push_back(c);
     }
     const auto by_key = [](const active_contact<D>& x, const active_contact<D>& y) {
       return x.key < y.key;
     };
-    // Pair contacts follow the sorted candidates; only bonds or block contacts need a sort.
-    if (contacts_.size() != pair_contacts &&
-        !std::is_sorted(contacts_.begin(), contacts_.end(), by_key))
-      std::sort(contacts_.begin(), contacts_.end(), by_key);
-    keys_.clear();
-    for (const auto& c : contacts_) keys_.push_back(c.key);
-    history_.merge(keys_);
-    index_contacts_by_particle();
-    detected_ = true;
+    if (!std::is_sorted(block_contacts_.begin(), block_contacts_.end(), by_key))
+      std::sort(block_contacts_.begin(), block_contacts_.end(), by_key);
+    block_keys_.clear();
+    for (const auto& c : block_contacts_) block_keys_.push_back(c.key);
+    block_history_.merge(block_keys_);
   }
 
-  /// CSR lists of the contacts of every particle, ascending (the fixed gather order); entry
-  /// 2c takes +F of contact c, entry 2c + 1 (particle a of a pair) takes −F.
-  void index_contacts_by_particle() {
-    const auto n = static_cast<std::size_t>(particles.size());
-    by_particle_offset_.assign(n + 1, 0);
-    for (const auto& c : contacts_) {
-      ++by_particle_offset_[static_cast<std::size_t>(c.key.a) + 1];
-      if (c.key.kind != contact_kind::particle_block)
-        ++by_particle_offset_[static_cast<std::size_t>(c.key.b) + 1];
-    }
-    for (std::size_t i = 1; i <= n; ++i) by_particle_offset_[i] += by_particle_offset_[i - 1];
-    by_particle_.resize(static_cast<std::size_t>(by_particle_offset_[n]));
-    fill_.assign(by_particle_offset_.begin(), by_particle_offset_.end() - 1);
-    for (std::size_t i = 0; i < contacts_.size(); ++i) {
-      const active_contact<D>& c = contacts_[i];
-      const auto slot = static_cast<index>(2 * i);
-      if (c.key.kind == contact_kind::particle_block) {
-        by_particle_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(c.key.a)]++)] = slot;
-      } else {
-        by_particle_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(c.key.a)]++)] =
-            slot + 1;
-        by_particle_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(c.key.b)]++)] = slot;
+  /// Contacts at the current positions without forces (critical_time_step before a step).
+  void detect_geometry() {
+    if (skin.needs_rebuild(particles.x, block_nodes.x)) rebuild();
+    for (std::size_t e = 0; e < pairs_.size(); ++e) {
+      bool held = false;
+      if constexpr (bonding) held = Law::template intact<D>(pairs_.state[e]);
+      pair_geometry g;
+      if (pair_contact(e, particles.x.data(), held, g)) {
+        pairs_.active[e] = 1;
+      } else if (pairs_.active[e]) {
+        leave_contact(e);
       }
     }
+    x_step_.assign(particles.x.begin(), particles.x.end());
+    detect_blocks();
+    block_force_.assign(block_contacts_.size(), contact_force<D>{});
+    detected_ = true;
+    ++version_;
   }
 
-  /// Bonded pairs that the geometric detection did not find (they are apart but still held).
-  void add_intact_bonds() {
-    const std::size_t detected = contacts_.size();
-    const auto keys = history_.keys();
-    for (std::size_t h = 0; h < keys.size(); ++h) {
-      const contact_key& key = keys[h];
-      if (key.kind != contact_kind::particle_particle) continue;
-      if (!Law::template intact<D>(history_.state(static_cast<index>(h)))) continue;
-      const auto end = contacts_.begin() + static_cast<std::ptrdiff_t>(detected);
+  /// Collects the contacts of the last step (pairs, bonds waiting for the next rebuild, blocks)
+  /// in key order for contacts(), contact_forces() and history().
+  void refresh_view() const {
+    if (view_version_ == version_) return;
+    view_version_ = version_;
+    struct entry {
+      contact_key key;
+      int source;  // 0: pair candidate, 1: block contact, 2: pending bond
+      std::size_t i;
+    };
+    std::vector<entry> all;
+    for (std::size_t e = 0; e < pairs_.active.size() && e < pairs_.size(); ++e)
+      if (pairs_.active[e])
+        all.push_back({{pairs_.a[e], pairs_.b[e], contact_kind::particle_particle}, 0, e});
+    for (std::size_t i = 0; i < block_contacts_.size(); ++i)
+      all.push_back({block_contacts_[i].key, 1, i});
+    const auto pair_end =
+        all.begin() + static_cast<std::ptrdiff_t>(std::count_if(
+                          all.begin(), all.end(), [](const entry& x) { return x.source == 0; }));
+    std::vector<entry> waiting;
+    for (std::size_t h = 0; h < pending_bonds_.keys().size(); ++h) {
+      const contact_key& k = pending_bonds_.keys()[h];
       const auto it = std::lower_bound(
-          contacts_.begin(), end, key,
-          [](const active_contact<D>& c, const contact_key& k) { return c.key < k; });
-      const bool found = it != end && it->key == key;
-      if (found) continue;
-      const vec<D> xa = particles.x[key.a], xb = particles.x[key.b];
-      const vec<D> d = xb - xa;
-      const double dist = d.norm();
-      require(dist > 0.0, "bonded particles ", key.a, " and ", key.b, " have coincident centres");
-      const vec<D> n = d / dist;
-      const double gap = dist - particles.r[key.a] - particles.r[key.b];
-      contacts_.push_back({key, n, (xa + (particles.r[key.a] + 0.5 * gap) * n).eval(), -gap});
+          all.begin(), pair_end, k, [](const entry& x, const contact_key& y) { return x.key < y; });
+      if (it == pair_end || it->key != k) waiting.push_back({k, 2, h});
+    }
+    all.insert(all.end(), waiting.begin(), waiting.end());
+    std::sort(all.begin(), all.end(), [](const entry& x, const entry& y) { return x.key < y.key; });
+    view_contacts_.clear();
+    view_forces_.clear();
+    std::vector<contact_key> keys;
+    for (const entry& x : all) keys.push_back(x.key);
+    view_history_.merge(keys);
+    for (std::size_t j = 0; j < all.size(); ++j) {
+      const entry& x = all[j];
+      state& s = view_history_.state(static_cast<index>(j));
+      if (x.source == 0) {
+        const std::size_t e = x.i;
+        pair_geometry g;
+        pair_contact(e, x_step_.data(), true, g);
+        active_contact<D> c{x.key, g.normal, g.point, g.overlap};
+        c.shift = image_.shift[pairs_.image[e]];
+        view_contacts_.push_back(c);
+        view_forces_.push_back(pairs_.force[e]);
+        s = pairs_.state[e];
+      } else if (x.source == 1) {
+        view_contacts_.push_back(block_contacts_[x.i]);
+        view_forces_.push_back(x.i < block_force_.size() ? block_force_[x.i] : contact_force<D>{});
+        s = block_history_.state(static_cast<index>(x.i));
+      } else {
+        s = pending_bonds_.state(static_cast<index>(x.i));
+      }
     }
   }
 
   double dt_ = 0.0;
   double kick_ = 0.5;  // the first step starts from rest
   bool detected_ = false;
+  long version_ = 0;
+  long rebuilds_ = 0;
   int materials_ = 0;
   std::vector<params> table_;
   std::vector<char> set_;
@@ -524,14 +774,20 @@ class dem_system {
   std::vector<aabb<D>> boxes_;
   candidate_pairs<D> candidates_;
   std::vector<particle_block_contact<D>> block_hits_;
-  std::vector<active_contact<D>> contacts_;
-  std::vector<contact_key> keys_;
-  std::vector<contact_force<D>> forces_;
-  std::vector<angular<D>> torque_;  // two slots per contact (see step_with)
-  std::vector<index> by_particle_offset_, by_particle_, fill_;
   periodic_images<D> images_;
+  periodic_image_table<D> image_;
   std::vector<periodic_pair<D>> pair_candidates_;
-  contact_history<state> history_;
+  pair_contact_list<D, state> pairs_, spare_;
+  std::vector<active_contact<D>> block_contacts_;
+  std::vector<contact_force<D>> block_force_;
+  std::vector<contact_key> block_keys_;
+  contact_history<state> block_history_;
+  contact_history<state> pending_bonds_;
+  std::vector<vec<D>> x_step_;  // positions of the last contact evaluation (for the views)
+  mutable long view_version_ = -1;
+  mutable std::vector<active_contact<D>> view_contacts_;
+  mutable std::vector<contact_force<D>> view_forces_;
+  mutable contact_history<state> view_history_;
 };
 
 }  // namespace bpcm

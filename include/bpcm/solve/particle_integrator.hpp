@@ -27,9 +27,19 @@ namespace bpcm {
 /// Value of particle_store::fixed for a frozen particle: velocity kept, position never moved.
 inline constexpr std::uint8_t frozen_particle = 2;
 
-template <int D, damping_policy Damping>
-void leapfrog_particles(particle_store<D>& ps, double dt, const Damping& damping,
-                        bool lock_rotation, double kick = 1.0) {
+/// What the leap-frog integrates besides translation.
+struct leapfrog_options {
+  bool lock_rotation = false;  ///< keep ω = 0 (the paper's runs "without rotation")
+  /// Advance the rotation state q by ω Δt. Spheres and discs interact through their centres
+  /// only, so a run whose orientations nobody reads may skip it (in 3D the exact quaternion
+  /// update with its sine and cosine is a large part of the integrator's cost).
+  bool orientation = true;
+};
+
+namespace detail {
+template <bool Orientation, int D, damping_policy Damping>
+void leapfrog_loop(particle_store<D>& ps, double dt, const Damping& damping, bool lock_rotation,
+                   double kick) {
   const double h = kick * dt;
   const index n = ps.size();
   BPCM_PARALLEL_FOR(n)
@@ -51,8 +61,26 @@ void leapfrog_particles(particle_store<D>& ps, double dt, const Damping& damping
       }
     }
     ps.x[i] += dt * ps.v[i];
-    dimension<D>::rotate(ps.q[i], ps.w[i], dt);
+    if constexpr (Orientation) dimension<D>::rotate(ps.q[i], ps.w[i], dt);
   }
+}
+}  // namespace detail
+
+template <int D, damping_policy Damping>
+void leapfrog_particles(particle_store<D>& ps, double dt, const Damping& damping,
+                        leapfrog_options options, double kick = 1.0) {
+  if (options.orientation) {
+    detail::leapfrog_loop<true>(ps, dt, damping, options.lock_rotation, kick);
+  } else {
+    detail::leapfrog_loop<false>(ps, dt, damping, options.lock_rotation, kick);
+  }
+}
+
+/// The full update, orientation included.
+template <int D, damping_policy Damping>
+void leapfrog_particles(particle_store<D>& ps, double dt, const Damping& damping,
+                        bool lock_rotation, double kick = 1.0) {
+  detail::leapfrog_loop<true>(ps, dt, damping, lock_rotation, kick);
 }
 
 }  // namespace bpcm

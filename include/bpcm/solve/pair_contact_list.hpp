@@ -1,0 +1,111 @@
+#pragma once
+/// \file
+/// The particle pairs of a DEM system as a struct of arrays over the Verlet candidates
+/// (detect/verlet.hpp). Everything that only changes when the candidates are rebuilt — the two
+/// particles, the periodic image of the second, the contact reach, the reduced mass, the
+/// parameter set and the CSR lists of every particle's pairs — is written once per rebuild; the
+/// per-step narrow phase and force kernel then write the contact geometry, force and torques of
+/// every candidate in place. The contact state (shear history, bonds) lives beside its candidate,
+/// so no merge by key is needed between rebuilds: a candidate out of contact simply restarts
+/// fresh, as a vanished contact does in solve/contact_history.hpp. At a rebuild the states move
+/// to the new candidate list in one linear pass over the two sorted key lists.
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "bpcm/core/dimension.hpp"
+#include "bpcm/core/error.hpp"
+#include "bpcm/core/types.hpp"
+#include "bpcm/detect/periodic.hpp"
+#include "bpcm/law/contact_kinematics.hpp"
+
+namespace bpcm {
+
+/// The 3^D periodic image offsets of a box: image code Σ_k (s_k + 1) 3^k for s_k ∈ {−1, 0, 1}
+/// periods along axis k. One byte per candidate instead of a D-vector.
+template <int D>
+struct periodic_image_table {
+  static constexpr int count = D == 2 ? 9 : 27;
+  static constexpr std::uint8_t none = D == 2 ? 4 : 13;
+  std::array<vec<D>, count> shift{};
+
+  void build(const periodic_box<D>& box) {
+    for (int c = 0; c < count; ++c) {
+      int rest = c;
+      for (int k = 0; k < D; ++k) {
+        const int s = rest % 3 - 1;
+        rest /= 3;
+        shift[c][k] = box.periodic[k] ? s * box.length(k) : 0.0;
+      }
+    }
+  }
+
+  /// The code of an offset of whole periods (as periodic_images::map hands out).
+  std::uint8_t code(const periodic_box<D>& box, const vec<D>& s) const {
+    int c = 0, scale = 1;
+    for (int k = 0; k < D; ++k, scale *= 3) {
+      const int periods = box.periodic[k] ? static_cast<int>(std::lround(s[k] / box.length(k))) : 0;
+      require(periods >= -1 && periods <= 1, "periodic image offset of ", s[k], " along axis ", k,
+              " is more than one period");
+      c += (periods + 1) * scale;
+    }
+    return static_cast<std::uint8_t>(c);
+  }
+};
+
+template <int D, class State>
+struct pair_contact_list {
+  // Fixed between rebuilds, sorted by (a, b).
+  std::vector<index> a, b;             ///< the pair, a < b
+  std::vector<std::uint8_t> image;     ///< periodic image of b (periodic_image_table code)
+  std::vector<double> reduced_mass;    ///< m* (the free particle's mass against a frozen one)
+  std::vector<State> state;            ///< contact state, fresh while out of contact
+  std::vector<index> offset, entries;  ///< CSR: pairs of every particle, 2e (+F) or 2e + 1 (−F)
+
+  std::vector<std::uint8_t> active;  ///< in contact at the last step (carried with the state)
+  // Written by every step; zero where not active.
+  std::vector<contact_force<D>> force;         ///< on b; a takes the opposite
+  std::vector<angular<D>> torque_a, torque_b;  ///< torques on a and b (gather path)
+
+  std::size_t size() const { return a.size(); }
+
+  void clear_topology() {
+    a.clear();
+    b.clear();
+    image.clear();
+    reduced_mass.clear();
+  }
+
+  /// Sizes the force slots after the topology (and `active`, carried by key) was rebuilt.
+  void reset_step_arrays() {
+    const std::size_t n = size();
+    force.assign(n, contact_force<D>{});
+    torque_a.assign(n, dimension<D>::zero_angular());
+    torque_b.assign(n, dimension<D>::zero_angular());
+  }
+
+  /// CSR lists of every particle's pairs, ascending: the gather order that makes the sum of a
+  /// particle's forces independent of the thread count.
+  void index_by_particle(std::size_t particles) {
+    offset.assign(particles + 1, 0);
+    for (std::size_t e = 0; e < size(); ++e) {
+      ++offset[static_cast<std::size_t>(a[e]) + 1];
+      ++offset[static_cast<std::size_t>(b[e]) + 1];
+    }
+    for (std::size_t i = 1; i <= particles; ++i) offset[i] += offset[i - 1];
+    entries.resize(static_cast<std::size_t>(offset[particles]));
+    fill_.assign(offset.begin(), offset.end() - 1);
+    for (std::size_t e = 0; e < size(); ++e) {
+      const auto slot = static_cast<index>(2 * e);
+      entries[static_cast<std::size_t>(fill_[static_cast<std::size_t>(a[e])]++)] = slot + 1;
+      entries[static_cast<std::size_t>(fill_[static_cast<std::size_t>(b[e])]++)] = slot;
+    }
+  }
+
+ private:
+  std::vector<index> fill_;
+};
+
+}  // namespace bpcm
