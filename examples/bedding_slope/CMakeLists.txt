@@ -27,4 +27,19 @@ if(BPCM_BUILD_TESTS)
   set_tests_properties(example_bedding_slope_rejects_unknown PROPERTIES
     PASS_REGULAR_EXPRESSION "bpcm: bedding_slope: unknown option '--frobnicate'"
     LABELS "example;no_sanitize")
+  # Restart: a run to 1.0 s, and one to 0.5 s with a checkpoint there continued to 1.0 s by
+  # --restart, end with the same closing line, frame count, mass and bond counts.
+  add_test(NAME example_bedding_slope_restart
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:bedding_slope>
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/restart -DT=1.0 -DHALF=0.5
+                   -DFRAMES=2 -DHALF_FRAMES=1
+                   -P ${PROJECT_SOURCE_DIR}/examples/common/restart_check.cmake)
+  set_tests_properties(example_bedding_slope_restart PROPERTIES LABELS "example;no_sanitize")
+  add_test(NAME example_bedding_slope_3d_restart
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:bedding_slope>
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/restart_3d -DT=0.06 -DHALF=0.03
+                   -DFRAMES=2 -DHALF_FRAMES=1
+                   "-DARGS=--dim;3"
+                   -P ${PROJECT_SOURCE_DIR}/examples/common/restart_check.cmake)
+  set_tests_properties(example_bedding_slope_3d_restart PROPERTIES LABELS "example;no_sanitize")
 endif()

@@ -2,11 +2,13 @@
 // rigid bedding plane breaks progressively into particles. See docs/examples/bedding_slope.md.
 //
 //   bedding_slope [--scale small|paper] [--time SECONDS] [--out DIR] [--frames N] [--threads N]
-//                 [--dim 2|3] [--no-plots]
+//                 [--dim 2|3] [--no-plots] [--checkpoint-every SECONDS] [--restart FILE]
 //
 // Writes ParaView frames (bedding_slope.pvd), points.csv (P1–P3), globals.csv and PNGs into DIR
 // and ends with `max_displacement=<m> particles=<n> blocks=<n> time=<s>` (blocks: live elements
-// of the slide body).
+// of the slide body). --checkpoint-every writes DIR/bedding_slope_checkpoint_<step>.bpcm;
+// --restart FILE continues one to --time (the absolute end time, same --dim and --scale) with the
+// same closing line as a run that never stopped.
 
 #include <cstdio>
 #include <exception>
@@ -32,10 +34,12 @@ void run(const landslide::options& o) {
       "E = %g Pa, c = T = %g Pa\n",
       D, static_cast<long long>(body.element_count), g.particles_per_block, g.young, g.cohesion);
   m.use_stable_time_step();
+  // --restart: the scene built above is replaced by the checkpoint's state (settled already).
+  const auto resumed = examples::restore(m, o.restart, "bedding_slope", t_end);
   // The body is placed at rest on the plane: gravity is brought on with local damping first.
-  m.settle(0.2, 0.8);
+  if (!resumed) m.settle(0.2, 0.8);
   std::printf("bedding_slope: time step %.3g s\n", m.time_step());
-  landslide::run(m, "bedding_slope", o, t_end, t_end / 200.0, s.monitors);
+  landslide::run(m, "bedding_slope", o, t_end, t_end / 200.0, s.monitors, resumed);
   long long live = 0;
   for (auto e = body.first_element; e < body.first_element + body.element_count; ++e)
     live += m.blocks.elements.alive[e] ? 1 : 0;

@@ -10,16 +10,15 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <exception>
 #include <filesystem>
-#include <iostream>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "bpcm/core/error.hpp"
 #include "bpcm/io/csv.hpp"
+#include "cli.hpp"
 #include "incline_case.hpp"
 
 namespace {
@@ -32,52 +31,28 @@ struct command_line {
   std::string out;
 };
 
-double number(const std::string& option, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  bpcm::require(used == text.size() && used > 0 && std::isfinite(v), "block_on_incline: option ",
-                option, " needs a number, got '", text, "'");
-  return v;
-}
-
 command_line parse(int argc, char** argv) {
   command_line c;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::cout << "usage: block_on_incline [--dim 2|3] [--slope-deg 30] [--friction-deg 20]\n"
-                   "         [--cohesion 0] [--time 1.0] [--csv FILE] [--out DIR]\n";
-      std::exit(0);
-    }
-    bpcm::require(i + 1 < argc, "block_on_incline: option ", a, " needs a value");
-    const std::string v = argv[++i];
-    if (a == "--dim") {
-      const double d = number(a, v);
-      bpcm::require(d == 2.0 || d == 3.0, "block_on_incline: --dim must be 2 or 3, got ", v);
-      c.run.dim = static_cast<int>(d);
-    } else if (a == "--slope-deg") {
-      c.run.slope_deg = number(a, v);
-    } else if (a == "--friction-deg") {
-      c.run.friction_deg = number(a, v);
-    } else if (a == "--cohesion") {
-      c.run.cohesion = number(a, v);
-    } else if (a == "--time") {
-      c.run.duration = number(a, v);
-      bpcm::require(c.run.duration > 0.0 && c.run.duration <= 100.0,
-                    "block_on_incline: --time must be in (0, 100] s, got ", v);
-    } else if (a == "--csv") {
-      c.csv = v;
-    } else if (a == "--out") {
-      c.out = v;
-    } else {
-      bpcm::fail("block_on_incline: unknown option '", a, "' (see --help)");
-    }
-  }
+  examples::command_line cli("block_on_incline",
+                             "block_on_incline [--dim 2|3] [--slope-deg 30] [--friction-deg 20]"
+                             " [--cohesion 0] [--time 1.0] [--csv FILE] [--out DIR]");
+  cli.option("--dim", [&](const std::string& v) {
+    c.run.dim = static_cast<int>(cli.integer("--dim", v, 2, 3));
+  });
+  cli.option("--slope-deg",
+             [&](const std::string& v) { c.run.slope_deg = cli.number("--slope-deg", v); });
+  cli.option("--friction-deg",
+             [&](const std::string& v) { c.run.friction_deg = cli.number("--friction-deg", v); });
+  cli.option("--cohesion",
+             [&](const std::string& v) { c.run.cohesion = cli.number("--cohesion", v); });
+  cli.option("--time", [&](const std::string& v) {
+    c.run.duration = cli.number("--time", v);
+    bpcm::require(c.run.duration > 0.0 && c.run.duration <= 100.0,
+                  "block_on_incline: --time must be in (0, 100] s, got ", v);
+  });
+  cli.option("--csv", [&](const std::string& v) { c.csv = v; });
+  cli.option("--out", [&](const std::string& v) { c.out = v; });
+  cli.parse(argc, argv);
   if (c.csv.empty() && !c.out.empty()) c.csv = (fs::path(c.out) / "block_on_incline.csv").string();
   return c;
 }

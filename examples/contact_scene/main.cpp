@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "cli.hpp"
+
 namespace {
 
 struct options {
@@ -29,35 +31,20 @@ struct options {
   unsigned seed = 1;
 };
 
-int parse_int(const std::string& name, const std::string& value) {
-  std::size_t used = 0;
-  int v = 0;
-  try {
-    v = std::stoi(value, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  bpcm::require(used == value.size() && !value.empty(), "contact_scene: ", name,
-                " needs an integer, got '", value, "'");
-  return v;
-}
-
 options parse(int argc, char** argv) {
   options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    bpcm::require(a == "--out" || a == "--dim" || a == "--particles" || a == "--seed",
-                  "contact_scene: unknown option '", a,
-                  "' (known: --out DIR, --dim 2|3, --particles N, --seed S)");
-    bpcm::require(i + 1 < argc, "contact_scene: ", a, " needs a value");
-    const std::string v = argv[++i];
-    if (a == "--out") o.out = v;
-    if (a == "--dim") o.dim = parse_int(a, v);
-    if (a == "--particles") o.particles = parse_int(a, v);
-    if (a == "--seed") o.seed = static_cast<unsigned>(parse_int(a, v));
-  }
-  bpcm::require(o.dim == 2 || o.dim == 3, "contact_scene: --dim must be 2 or 3, got ", o.dim);
-  bpcm::require(o.particles > 0, "contact_scene: --particles must be > 0, got ", o.particles);
+  examples::command_line c("contact_scene",
+                           "contact_scene [--out DIR] [--dim 2|3] [--particles N] [--seed S]");
+  c.option("--out", [&](const std::string& v) { o.out = v; });
+  c.option("--dim",
+           [&](const std::string& v) { o.dim = static_cast<int>(c.integer("--dim", v, 2, 3)); });
+  c.option("--particles", [&](const std::string& v) {
+    o.particles = static_cast<int>(c.integer("--particles", v, 1, 100000000));
+  });
+  c.option("--seed", [&](const std::string& v) {
+    o.seed = static_cast<unsigned>(c.integer("--seed", v, 0, 4294967295LL));
+  });
+  c.parse(argc, argv);
   return o;
 }
 

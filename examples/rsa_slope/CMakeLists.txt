@@ -20,4 +20,21 @@ if(BPCM_BUILD_TESTS)
   set_tests_properties(example_rsa_slope_rejects_unknown PROPERTIES
     PASS_REGULAR_EXPRESSION "bpcm: rsa_slope: unknown option '--frobnicate'"
     LABELS "example;no_sanitize")
+  # Restart: a run to 0.02 s, and one to 0.01 s with a checkpoint there continued to 0.02 s by
+  # --restart, end with the same closing line, frame count, mass and bond counts.
+  add_test(NAME example_rsa_slope_restart
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:rsa_slope>
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/restart -DT=0.02 -DHALF=0.01
+                   -DFRAMES=2 -DHALF_FRAMES=1
+                   -P ${PROJECT_SOURCE_DIR}/examples/common/restart_check.cmake)
+  set_tests_properties(example_rsa_slope_restart PROPERTIES LABELS "example;no_sanitize")
+  add_test(NAME example_rsa_slope_rejects_bad_interval COMMAND rsa_slope --checkpoint-every 2s)
+  set_tests_properties(example_rsa_slope_rejects_bad_interval PROPERTIES
+    PASS_REGULAR_EXPRESSION "bpcm: rsa_slope: option --checkpoint-every needs a number, got '2s'"
+    LABELS "example;no_sanitize")
+  add_test(NAME example_rsa_slope_rejects_missing_restart
+           COMMAND rsa_slope --restart ${CMAKE_CURRENT_BINARY_DIR}/no_such_checkpoint.bpcm)
+  set_tests_properties(example_rsa_slope_rejects_missing_restart PROPERTIES
+    PASS_REGULAR_EXPRESSION "bpcm: checkpoint [^\n]*no_such_checkpoint.bpcm: cannot open for reading"
+    LABELS "example;no_sanitize")
 endif()

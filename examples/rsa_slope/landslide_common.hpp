@@ -1,15 +1,16 @@
 #pragma once
 // What the two landslide examples (rsa_slope, bedding_slope) share: the command line, meshes of
-// mapped quadrilaterals / hexahedra, and the run loop with frames, monitors, progress and the
-// closing line `max_displacement=<m> particles=<n> blocks=<n> time=<s>`.
+// mapped quadrilaterals / hexahedra, and the run loop with frames, monitors, progress,
+// checkpoints and restart (examples/common/restart.hpp) and the closing line
+// `max_displacement=<m> particles=<n> blocks=<n> time=<s>`.
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <iostream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,9 +21,13 @@
 
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/mesh.hpp"
+#include "bpcm/io/checkpoint.hpp"
 #include "bpcm/io/model_output.hpp"
 #include "bpcm/io/progress.hpp"
 #include "bpcm/mesh/structured.hpp"
+// Relative: the tests include this header too, without the examples' include path.
+#include "../common/cli.hpp"
+#include "../common/restart.hpp"
 
 // Where scripts/plot_frames.py lives (the examples' CMakeLists define it).
 #ifndef BPCM_SCRIPTS_DIR
@@ -41,73 +46,35 @@ struct options {
   int threads = 1;  ///< OpenMP threads (1: the 2-core machines these run on are shared)
   int dim = 2;
   bool plots = true;
+  examples::restart_options restart;  ///< --checkpoint-every, --restart
 };
 
-inline double number(const std::string& program, const std::string& option,
-                     const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  bpcm::require(used == text.size() && used > 0 && std::isfinite(v), program, ": option ", option,
-                " needs a number, got '", text, "'");
-  return v;
-}
-
 /// Parses `[--scale small|paper] [--time S] [--out DIR] [--frames N] [--threads N]
-/// [--no-plots]` and, if `with_dim`, `[--dim 2|3]`.
+/// [--no-plots] [--checkpoint-every S] [--restart FILE]` and, if `with_dim`, `[--dim 2|3]`.
 inline options parse(const std::string& program, int argc, char** argv, bool with_dim) {
   options o;
   o.out = fs::path("out") / program;
-  std::string usage = "usage: ";
-  usage += program;
-  usage += " [--scale small|paper] [--time SECONDS] [--out DIR] [--frames N] [--threads N]";
-  usage += " [--no-plots]";
-  if (with_dim) usage += " [--dim 2|3]";
-  for (int i = 1; i < argc; ++i) {
-    const std::string option = argv[i];
-    if (option == "--help" || option == "-h") {
-      std::cout << usage << '\n';
-      std::exit(0);
-    }
-    if (option == "--no-plots") {
-      o.plots = false;
-      continue;
-    }
-    const bool known = option == "--scale" || option == "--time" || option == "--out" ||
-                       option == "--frames" || option == "--threads" ||
-                       (with_dim && option == "--dim");
-    bpcm::require(known, program, ": unknown option '", option, "' (", usage, ")");
-    bpcm::require(i + 1 < argc, program, ": option ", option, " needs a value");
-    const std::string value = argv[++i];
-    if (option == "--scale") {
-      bpcm::require(value == "small" || value == "paper", program,
-                    ": --scale must be small or paper, got '", value, "'");
-      o.scale = value;
-    } else if (option == "--time") {
-      o.time = number(program, option, value);
-      bpcm::require(*o.time > 0.0, program, ": --time must be > 0, got ", *o.time);
-    } else if (option == "--out") {
-      o.out = value;
-    } else if (option == "--frames") {
-      const double f = number(program, option, value);
-      bpcm::require(f >= 1 && f == std::floor(f), program,
-                    ": --frames must be a positive integer, got ", value);
-      o.frames = static_cast<int>(f);
-    } else if (option == "--threads") {
-      const double t = number(program, option, value);
-      bpcm::require(t >= 1 && t == std::floor(t), program,
-                    ": --threads must be a positive integer, got ", value);
-      o.threads = static_cast<int>(t);
-    } else {
-      const double d = number(program, option, value);
-      bpcm::require(d == 2 || d == 3, program, ": --dim must be 2 or 3, got ", value);
-      o.dim = static_cast<int>(d);
-    }
-  }
+  examples::command_line c(program, program +
+                                        " [--scale small|paper] [--time SECONDS] [--out DIR]"
+                                        " [--frames N] [--threads N] [--no-plots]" +
+                                        (with_dim ? " [--dim 2|3]" : ""));
+  c.option("--scale", [&](const std::string& v) {
+    o.scale = c.choice("--scale", v, {"small", "paper"});
+  });
+  c.option("--time", [&](const std::string& v) { o.time = c.positive("--time", v); });
+  c.option("--out", [&](const std::string& v) { o.out = v; });
+  c.option("--frames", [&](const std::string& v) {
+    o.frames = static_cast<int>(c.integer("--frames", v, 1, 100000));
+  });
+  c.option("--threads", [&](const std::string& v) {
+    o.threads = static_cast<int>(c.integer("--threads", v, 1, 1024));
+  });
+  c.flag("--no-plots", [&] { o.plots = false; });
+  if (with_dim)
+    c.option("--dim",
+             [&](const std::string& v) { o.dim = static_cast<int>(c.integer("--dim", v, 2, 3)); });
+  o.restart.add_to(c);
+  c.parse(argc, argv);
 #if defined(_OPENMP)
   omp_set_num_threads(o.threads);
 #endif
@@ -180,35 +147,65 @@ struct monitor_point {
 };
 
 /// Runs `m` to `t_end` writing `frames` frames (plus one at the start), the monitors
-/// `points.csv` (monitor points) and `globals.csv` every `monitor_interval`, a progress line, and
-/// (if `plots`) the PNGs through scripts/plot_frames.py. Returns the mass before and after.
+/// `points.csv` (monitor points) and `globals.csv` every `monitor_interval`, a progress line,
+/// checkpoints (--checkpoint-every) and (if `plots`) the PNGs through scripts/plot_frames.py.
+/// With `resumed` (the extras of the checkpoint `m` was restored from) the frame series, the
+/// monitors and the bond count continue those of the run that wrote it. Returns the mass
+/// before and after.
 template <class Model>
 std::pair<double, double> run(Model& m, const std::string& name, const options& o, double t_end,
-                              double monitor_interval, const std::vector<monitor_point>& points) {
+                              double monitor_interval, const std::vector<monitor_point>& points,
+                              const std::optional<bpcm::checkpoint_extras>& resumed) {
   fs::create_directories(o.out);
   bpcm::model_frames frames(o.out, name);
   bpcm::bond_tracker bonds;
-  bonds(m);
-  bpcm::global_monitor globals(o.out / "globals.csv", &bonds);
   std::vector<bpcm::index> nodes;
   std::vector<std::string> labels;
   for (const auto& p : points) {
     nodes.push_back(p.node);
     labels.push_back(p.label);
   }
-  bpcm::point_monitor monitor(o.out / "points.csv", nodes, labels, Model::D);
-  const double mass0 = m.total_mass();
-  frames(m);
-  globals(m);
-  monitor(m);
+  const fs::path globals_csv = o.out / "globals.csv", points_csv = o.out / "points.csv";
+  bpcm::global_monitor globals =
+      resumed
+          ? bpcm::global_monitor(globals_csv, &bonds, resumed->get<std::uint64_t>("globals_bytes"))
+          : bpcm::global_monitor(globals_csv, &bonds);
+  bpcm::point_monitor monitor =
+      resumed ? bpcm::point_monitor(points_csv, nodes, labels, Model::D,
+                                    resumed->get<std::uint64_t>("points_bytes"))
+              : bpcm::point_monitor(points_csv, nodes, labels, Model::D);
+  const double frame_interval = t_end / o.frames;
+  double mass0 = 0.0, frame_start = frame_interval, monitor_start = monitor_interval;
+  if (resumed) {
+    frames.resume(resumed->get_all<double>("frame_times"));
+    bonds.resume(resumed->get_all<bpcm::contact_key>("bonds_ever"));
+    mass0 = resumed->get<double>("mass_initial");
+    frame_start = examples::next_sample(m, frame_interval, frame_interval);
+    monitor_start = examples::next_sample(m, monitor_interval, monitor_interval);
+    bonds(m);
+  } else {
+    bonds(m);
+    mass0 = m.total_mass();
+    frames(m);
+    globals(m);
+    monitor(m);
+  }
+  auto cursors = [&](bpcm::checkpoint_extras& x) {
+    x.put("frame_times", frames.times());
+    x.put("bonds_ever", bonds.ever());
+    x.put("mass_initial", mass0);
+    x.put("globals_bytes", static_cast<std::uint64_t>(globals.csv().bytes()));
+    x.put("points_bytes", static_cast<std::uint64_t>(monitor.csv().bytes()));
+  };
   bpcm::progress bar(name);
   auto show_progress = [&](const Model& s) {
     report(bar, s.time, t_end, s.step_count, static_cast<long long>(s.particles.size()));
   };
-  const double frame_interval = t_end / o.frames;
-  m.run_until(t_end, bonds, bpcm::every(frame_interval, frames, frame_interval),
-              bpcm::every(monitor_interval, globals, monitor_interval),
-              bpcm::every(monitor_interval, monitor, monitor_interval), show_progress);
+  // The checkpoint observer comes last: it saves the cursors of this step's outputs.
+  m.run_until(t_end, bonds, bpcm::every(frame_interval, frames, frame_start),
+              bpcm::every(monitor_interval, globals, monitor_start),
+              bpcm::every(monitor_interval, monitor, monitor_start), show_progress,
+              examples::checkpoints(o.restart, o.out, name, cursors));
   bar.finish(m.time, t_end, m.step_count, static_cast<long long>(m.particles.size()));
   require_finite(m);
   const double mass1 = m.total_mass();

@@ -2,10 +2,12 @@
 // soil particles slide down a fixed bed. See docs/examples/rsa_slope.md.
 //
 //   rsa_slope [--scale small|paper] [--time SECONDS] [--out DIR] [--frames N] [--threads N]
-//             [--no-plots]
+//             [--no-plots] [--checkpoint-every SECONDS] [--restart FILE]
 //
 // Writes ParaView frames (rsa_slope.pvd), points.csv (P1–P3), globals.csv and PNGs into DIR and
-// ends with `max_displacement=<m> particles=<n> blocks=<n> time=<s>`.
+// ends with `max_displacement=<m> particles=<n> blocks=<n> time=<s>`. --checkpoint-every writes
+// DIR/rsa_slope_checkpoint_<step>.bpcm; --restart FILE continues one to --time (the absolute
+// end time) with the same closing line as a run that never stopped.
 
 #include <cstdio>
 #include <exception>
@@ -31,12 +33,15 @@ int main(int argc, char** argv) {
                                    m.blocks.bodies[2].element_count),
         s.bonds);
     m.use_stable_time_step();
+    // --restart: the scene built above is replaced by the checkpoint's state (settled already).
+    const auto resumed = examples::restore(m, o.restart, "rsa_slope", t_end);
     // Gravity is brought on with local damping before the clock starts (a layer placed at
     // rest, not dropped): 0.3 s of damped steps.
-    m.settle(0.3, 0.8);
-    std::printf("rsa_slope: time step %.3g s, %zu bonds intact after settling\n", m.time_step(),
-                static_cast<std::size_t>(m.particle_history().size()));
-    landslide::run(m, "rsa_slope", o, t_end, t_end / 200.0, s.monitors);
+    if (!resumed) m.settle(0.3, 0.8);
+    std::printf("rsa_slope: time step %.3g s, %zu bonds intact%s\n", m.time_step(),
+                static_cast<std::size_t>(m.particle_history().size()),
+                resumed ? "" : " after settling");
+    landslide::run(m, "rsa_slope", o, t_end, t_end / 200.0, s.monitors, resumed);
     landslide::print_last_line(m, s.first_free_node, static_cast<long long>(s.rock_bodies.size()));
     return 0;
   } catch (const std::exception& e) {

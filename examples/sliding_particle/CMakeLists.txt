@@ -14,5 +14,6 @@ if(BUILD_TESTING OR BPCM_BUILD_TESTS)
   add_test(NAME example_sliding_particle_rejects_unknown
            COMMAND sliding_particle --no-such-option)
   set_tests_properties(example_sliding_particle_rejects_unknown PROPERTIES
-    PASS_REGULAR_EXPRESSION "bpcm: unknown option" LABELS "example")
+    PASS_REGULAR_EXPRESSION "bpcm: sliding_particle: unknown option '--no-such-option'"
+    LABELS "example")
 endif()

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.hpp"
 #include "sliding_case.hpp"
 
 namespace {
@@ -33,62 +34,38 @@ struct cli {
   bool sweep = false;
 };
 
-double number(const std::string& option, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  bpcm::require(used == text.size() && std::isfinite(v), option, " needs a number, got '", text,
-                "'");
-  return v;
-}
-
 cli parse(int argc, char** argv) {
   cli c;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      bpcm::require(i + 1 < argc, "option ", a, " needs a value");
-      return argv[++i];
-    };
-    if (a == "--dim") {
-      const double d = number(a, value());
-      bpcm::require(d == 2.0 || d == 3.0, "--dim must be 2 or 3, got ", d);
-      c.run.dim = static_cast<int>(d);
-    } else if (a == "--slope-deg") {
-      c.run.slope_deg = number(a, value());
-      bpcm::require(c.run.slope_deg > 0.0 && c.run.slope_deg < 90.0,
-                    "--slope-deg must be in (0, 90), got ", c.run.slope_deg);
-    } else if (a == "--friction-deg") {
-      c.run.friction_deg = number(a, value());
-      bpcm::require(c.run.friction_deg >= 0.0 && c.run.friction_deg < 90.0,
-                    "--friction-deg must be in [0, 90), got ", c.run.friction_deg);
-    } else if (a == "--rotation") {
-      const std::string v = value();
-      bpcm::require(v == "on" || v == "off", "--rotation must be on or off, got '", v, "'");
-      c.run.rotation = v == "on";
-    } else if (a == "--time") {
-      c.run.duration = number(a, value());
-      bpcm::require(c.run.duration > 0.0 && c.run.duration <= 100.0,
-                    "--time must be in (0, 100] s, got ", c.run.duration);
-    } else if (a == "--csv") {
-      c.csv = value();
-    } else if (a == "--plot") {
-      c.plot = value();
-    } else if (a == "--out") {
-      c.out = value();
-    } else if (a == "--sweep") {
-      c.sweep = true;
-    } else {
-      bpcm::fail("unknown option '", a,
-                 "' (usage: sliding_particle [--dim 2|3] [--slope-deg 30] [--friction-deg 20] "
-                 "[--rotation on|off] [--time 2.0] [--csv FILE] [--plot FILE.png] [--sweep] "
-                 "[--out DIR])");
-    }
-  }
+  examples::command_line line("sliding_particle",
+                              "sliding_particle [--dim 2|3] [--slope-deg 30] [--friction-deg 20]"
+                              " [--rotation on|off] [--time 2.0] [--csv FILE] [--plot FILE.png]"
+                              " [--sweep] [--out DIR]");
+  line.option("--dim", [&](const std::string& v) {
+    c.run.dim = static_cast<int>(line.integer("--dim", v, 2, 3));
+  });
+  line.option("--slope-deg", [&](const std::string& v) {
+    c.run.slope_deg = line.number("--slope-deg", v);
+    bpcm::require(c.run.slope_deg > 0.0 && c.run.slope_deg < 90.0,
+                  "sliding_particle: --slope-deg must be in (0, 90), got ", c.run.slope_deg);
+  });
+  line.option("--friction-deg", [&](const std::string& v) {
+    c.run.friction_deg = line.number("--friction-deg", v);
+    bpcm::require(c.run.friction_deg >= 0.0 && c.run.friction_deg < 90.0,
+                  "sliding_particle: --friction-deg must be in [0, 90), got ", c.run.friction_deg);
+  });
+  line.option("--rotation", [&](const std::string& v) {
+    c.run.rotation = line.choice("--rotation", v, {"on", "off"}) == "on";
+  });
+  line.option("--time", [&](const std::string& v) {
+    c.run.duration = line.number("--time", v);
+    bpcm::require(c.run.duration > 0.0 && c.run.duration <= 100.0,
+                  "sliding_particle: --time must be in (0, 100] s, got ", c.run.duration);
+  });
+  line.option("--csv", [&](const std::string& v) { c.csv = v; });
+  line.option("--plot", [&](const std::string& v) { c.plot = v; });
+  line.option("--out", [&](const std::string& v) { c.out = v; });
+  line.flag("--sweep", [&] { c.sweep = true; });
+  line.parse(argc, argv);
   return c;
 }
 

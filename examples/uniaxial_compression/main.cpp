@@ -18,14 +18,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <iostream>
-#include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bpcm/io/csv.hpp"
 #include "bpcm/io/vtk.hpp"
+#include "cli.hpp"
 #include "uniaxial_model.hpp"
 
 namespace {
@@ -39,71 +39,49 @@ struct command_line {
   std::optional<fs::path> csv, vtk, plot, out;
 };
 
-double number(const std::string& option, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  bpcm::require(used == text.size() && used > 0, "uniaxial_compression: option ", option,
-                " needs a number, got '", text, "'");
-  return v;
-}
-
 command_line parse(int argc, char** argv) {
   command_line c;
-  const std::map<std::string, double*> numbers{{"--cohesion", &c.run.cohesion},
-                                               {"--tension", &c.run.tension},
-                                               {"--friction-deg", &c.run.friction_deg},
-                                               {"--dilation-deg", &c.run.dilation_deg},
-                                               {"--youngs", &c.run.youngs},
-                                               {"--poisson", &c.run.poisson},
-                                               {"--max-strain-factor", &c.run.max_strain_factor}};
-  const std::map<std::string, std::optional<fs::path>*> paths{
-      {"--csv", &c.csv}, {"--vtk", &c.vtk}, {"--plot", &c.plot}, {"--out", &c.out}};
-  for (int i = 1; i < argc; ++i) {
-    const std::string option = argv[i];
-    if (option == "--help" || option == "-h") {
-      std::cout << "usage: uniaxial_compression [--dim 2|3] [--cohesion 3e6] [--tension 1e6]\n"
-                   "         [--friction-deg 45] [--dilation-deg 10] [--youngs 30e9]\n"
-                   "         [--poisson 0.25] [--elements 7580] [--csv FILE] [--vtk DIR]\n"
-                   "         [--plot FILE.png] [--out DIR] [--platens smooth|rough]\n"
-                   "         [--replace single|cluster|none] [--seed 1] [--max-strain-factor 3]\n";
-      std::exit(0);
-    }
-    bpcm::require(i + 1 < argc, "uniaxial_compression: option ", option, " needs a value");
-    const std::string value = argv[++i];
-    if (auto n = numbers.find(option); n != numbers.end()) {
-      *n->second = number(option, value);
-    } else if (auto p = paths.find(option); p != paths.end()) {
-      *p->second = fs::path(value);
-    } else if (option == "--dim") {
-      const double d = number(option, value);
-      bpcm::require(d == 2 || d == 3, "uniaxial_compression: --dim must be 2 or 3, got ", value);
-      c.run.dim = static_cast<int>(d);
-    } else if (option == "--platens") {
-      bpcm::require(value == "smooth" || value == "rough",
-                    "uniaxial_compression: --platens must be smooth or rough, got '", value, "'");
-      c.run.rough_platens = value == "rough";
-    } else if (option == "--replace") {
-      c.model.replace = uniaxial::replacement_from(value);
-    } else if (option == "--seed") {
-      const double n = number(option, value);
-      bpcm::require(n >= 0 && n == static_cast<double>(static_cast<std::uint64_t>(n)),
-                    "uniaxial_compression: --seed must be a non-negative integer, got ", value);
-      c.model.seed = static_cast<std::uint64_t>(n);
-    } else if (option == "--elements") {
-      const double n = number(option, value);
-      bpcm::require(n >= 1 && n == static_cast<int>(n),
-                    "uniaxial_compression: --elements must be a positive integer, got ", value);
-      c.run.elements = static_cast<int>(n);
-      c.elements_given = true;
-    } else {
-      bpcm::fail("uniaxial_compression: unknown option '", option, "' (see --help)");
-    }
+  examples::command_line cli(
+      "uniaxial_compression",
+      "uniaxial_compression [--dim 2|3] [--cohesion 3e6] [--tension 1e6] [--friction-deg 45]"
+      " [--dilation-deg 10] [--youngs 30e9] [--poisson 0.25] [--elements 7580] [--csv FILE]"
+      " [--vtk DIR] [--plot FILE.png] [--out DIR] [--platens smooth|rough]"
+      " [--replace single|cluster|none] [--seed 1] [--max-strain-factor 3]");
+  const std::pair<const char*, double*> numbers[] = {
+      {"--cohesion", &c.run.cohesion},
+      {"--tension", &c.run.tension},
+      {"--friction-deg", &c.run.friction_deg},
+      {"--dilation-deg", &c.run.dilation_deg},
+      {"--youngs", &c.run.youngs},
+      {"--poisson", &c.run.poisson},
+      {"--max-strain-factor", &c.run.max_strain_factor}};
+  for (const auto& n : numbers) {
+    const char* name = n.first;
+    double* target = n.second;
+    cli.option(name, [&cli, name, target](const std::string& v) { *target = cli.number(name, v); });
   }
+  const std::pair<const char*, std::optional<fs::path>*> paths[] = {
+      {"--csv", &c.csv}, {"--vtk", &c.vtk}, {"--plot", &c.plot}, {"--out", &c.out}};
+  for (const auto& p : paths) {
+    std::optional<fs::path>* target = p.second;
+    cli.option(p.first, [target](const std::string& v) { *target = fs::path(v); });
+  }
+  cli.option("--dim", [&](const std::string& v) {
+    c.run.dim = static_cast<int>(cli.integer("--dim", v, 2, 3));
+  });
+  cli.option("--platens", [&](const std::string& v) {
+    c.run.rough_platens = cli.choice("--platens", v, {"smooth", "rough"}) == "rough";
+  });
+  cli.option("--replace",
+             [&](const std::string& v) { c.model.replace = uniaxial::replacement_from(v); });
+  cli.option("--seed", [&](const std::string& v) {
+    c.model.seed = static_cast<std::uint64_t>(cli.integer("--seed", v, 0, 1LL << 53));
+  });
+  cli.option("--elements", [&](const std::string& v) {
+    c.run.elements = static_cast<int>(cli.integer("--elements", v, 1, 100000000));
+    c.elements_given = true;
+  });
+  cli.parse(argc, argv);
   // 3D is coarser by default: 6 × 6 × 12 hexahedra of 6 tetrahedra = 2592 tet4.
   if (c.run.dim == 3 && !c.elements_given) c.run.elements = 2592;
   if (c.out) {

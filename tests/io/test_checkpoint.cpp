@@ -188,7 +188,7 @@ TEST_CASE(
   bytes[8] = 9;
   CHECK_THROWS_WITH(restore(bytes),
                     "bpcm: ck.bpcm: byte 8: checkpoint format version 9, this "
-                    "build reads version 1");
+                    "build reads version 2");
   bytes = good;
   bytes[12] = 3;
   CHECK_THROWS_WITH(restore(bytes),
@@ -211,4 +211,40 @@ TEST_CASE(
   // A file that does not exist.
   CHECK_THROWS_WITH(read_checkpoint(target, scratch("missing.bpcm")),
                     doctest::Contains("missing.bpcm: cannot open for reading"));
+}
+
+TEST_CASE("a checkpoint carries the run's extras: observers' cursors saved and read back") {
+  model<breaking_2d> m = breaking_scene();
+  for (int s = 0; s < 10; ++s) m.step();
+  checkpoint_extras extras;
+  extras.put("mass_initial", 2.5);
+  extras.put("frame_times", std::vector<double>{0.0, 0.125, 0.25});
+  extras.put("bonds_ever", intact_bonds(m));
+  extras.put("note", std::string("rsa_slope"));
+  extras.put("mass_initial", 3.5);  // a name put again replaces its record
+  const auto path = scratch("extras.bpcm");
+  write_checkpoint(m, path, &extras);
+
+  model<breaking_2d> r;
+  checkpoint_extras back;
+  read_checkpoint(r, path, &back);
+  CHECK(r.step_count == 10);
+  CHECK(back.records().size() == 4);
+  CHECK(back.get<double>("mass_initial") == 3.5);
+  CHECK(back.get_all<double>("frame_times") == std::vector<double>{0.0, 0.125, 0.25});
+  CHECK(back.get_all<contact_key>("bonds_ever") == intact_bonds(m));
+  CHECK(back.get_text("note") == "rsa_slope");
+  CHECK(back.has("note"));
+  CHECK_FALSE(back.has("frames"));
+  const std::string missing = path.string() + ": the checkpoint has no record 'frames'";
+  CHECK_THROWS_WITH(back.get<double>("frames"), doctest::Contains(missing.c_str()));
+  CHECK_THROWS_WITH(back.get<double>("frame_times"),
+                    doctest::Contains("record 'frame_times' holds 3 values, expected 1"));
+  CHECK_THROWS_WITH(back.get_all<std::uint64_t>("note"),
+                    doctest::Contains("record 'note' holds 9 bytes, not a whole number of 8-byte"));
+  // Without an extras target the records are skipped; a checkpoint without extras has none.
+  CHECK_NOTHROW(read_checkpoint(r, path));
+  write_checkpoint(m, path);
+  read_checkpoint(r, path, &back);
+  CHECK(back.records().empty());
 }

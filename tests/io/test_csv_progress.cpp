@@ -30,3 +30,34 @@ TEST_CASE("progress line reports fraction, rate and ETA") {
   CHECK(text.find("42 particles") != std::string::npos);
   CHECK(text.find("ETA 30 s") != std::string::npos);
 }
+
+TEST_CASE("csv writer continues a history from the length it had at a checkpoint") {
+  const auto path = std::filesystem::path(BPCM_TEST_BINARY_DIR) / "resumed.csv";
+  std::uintmax_t at_checkpoint = 0;
+  {
+    bpcm::csv_writer csv(path, {"t", "x"});
+    csv.row({0.0, 1.5});
+    at_checkpoint = csv.bytes();
+    csv.row({0.5, 2.5});  // written after the checkpoint by the run that stopped
+  }
+  CHECK(at_checkpoint == std::string("t,x\n0,1.5\n").size());
+  {
+    bpcm::csv_writer csv(path, {"t", "x"}, at_checkpoint);
+    csv.row({0.5, 2.75});
+    CHECK(csv.bytes() == std::filesystem::file_size(path));
+  }
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  CHECK(text.str() == "t,x\n0,1.5\n0.5,2.75\n");
+
+  CHECK_THROWS_WITH(bpcm::csv_writer(path, {"t", "y"}, at_checkpoint),
+                    doctest::Contains("resumed.csv: cannot continue the history: its header is "
+                                      "'t,x', expected 't,y'"));
+  CHECK_THROWS_WITH(bpcm::csv_writer(path, {"t", "x"}, 1000),
+                    doctest::Contains("it has 19 bytes, fewer than the 1000 written up to the "
+                                      "checkpoint"));
+  CHECK_THROWS_WITH(bpcm::csv_writer(path.parent_path() / "no_such.csv", {"t", "x"}, 4),
+                    doctest::Contains("no_such.csv: cannot continue the history: the file is "
+                                      "missing"));
+}

@@ -18,6 +18,10 @@
 ///         32     n  payload (the fields in the order of checkpoint_access::fields)
 ///     32 + n     8  FNV-1a 64 checksum of bytes [0, 32 + n)
 ///
+/// The payload ends with the run's extras (checkpoint_extras): named byte records that the
+/// observers of a run need to continue their outputs (frame times, lengths of the CSV histories,
+/// bonds seen intact); the model itself does not read them.
+///
 /// A file that is too short, has another magic, version, dimension or configuration, a checksum
 /// that does not match, or an inconsistent payload is rejected with a bpcm::error that names the
 /// file and the byte offset. Files are written to `<name>.tmp` and renamed over `<name>`, so a
@@ -46,7 +50,7 @@
 
 namespace bpcm {
 
-inline constexpr std::uint32_t checkpoint_version = 1;
+inline constexpr std::uint32_t checkpoint_version = 2;  // 2: the extras section
 inline constexpr std::size_t checkpoint_header_size = 32;
 
 namespace detail {
@@ -130,6 +134,7 @@ class checkpoint_reader {
     fail(source_, ": byte ", base_ + at, ": ", std::forward<Parts>(parts)...);
   }
   std::size_t position() const { return pos_; }
+  const std::string& source() const { return source_; }
   bool done() const { return pos_ == data_.size(); }
 
  private:
@@ -151,6 +156,77 @@ void hash_in(std::uint64_t& h, const T& value) {
 
 }  // namespace detail
 
+/// Named records saved beside the model in a checkpoint: the cursors of a run's observers (how
+/// many frames were written and when, how long each CSV history was, which bonds were ever
+/// intact), so that a restarted run continues its outputs instead of starting them again. Values
+/// are stored as the bytes of plain types; names are unique.
+class checkpoint_extras {
+ public:
+  template <detail::checkpoint_plain T>
+  void put(const std::string& name, const std::vector<T>& values) {
+    std::vector<unsigned char> bytes(values.size() * sizeof(T));
+    if (!values.empty())
+      std::memcpy(bytes.data(), static_cast<const void*>(values.data()), bytes.size());
+    for (auto& r : records_)
+      if (r.first == name) {
+        r.second = std::move(bytes);
+        return;
+      }
+    records_.emplace_back(name, std::move(bytes));
+  }
+  template <detail::checkpoint_plain T>
+  void put(const std::string& name, const T& value) {
+    put(name, std::vector<T>{value});
+  }
+  void put(const std::string& name, const std::string& text) {
+    put(name, std::vector<char>(text.begin(), text.end()));
+  }
+
+  bool has(const std::string& name) const { return find(name) != nullptr; }
+
+  /// All values of a record; a missing record or one that is not a whole number of values is an
+  /// error naming the source file.
+  template <detail::checkpoint_plain T>
+  std::vector<T> get_all(const std::string& name) const {
+    const std::vector<unsigned char>* bytes = find(name);
+    require(bytes != nullptr, source, ": the checkpoint has no record '", name,
+            "' (written by another program?)");
+    require(bytes->size() % sizeof(T) == 0, source, ": record '", name, "' holds ", bytes->size(),
+            " bytes, not a whole number of ", sizeof(T), "-byte values");
+    std::vector<T> values(bytes->size() / sizeof(T));
+    if (!values.empty())
+      std::memcpy(static_cast<void*>(values.data()), bytes->data(), bytes->size());
+    return values;
+  }
+  /// The one value of a record.
+  template <detail::checkpoint_plain T>
+  T get(const std::string& name) const {
+    const std::vector<T> values = get_all<T>(name);
+    require(values.size() == 1, source, ": record '", name, "' holds ", values.size(),
+            " values, expected 1");
+    return values[0];
+  }
+  std::string get_text(const std::string& name) const {
+    const std::vector<char> chars = get_all<char>(name);
+    return std::string(chars.begin(), chars.end());
+  }
+
+  const auto& records() const { return records_; }
+  void clear() { records_.clear(); }
+
+  /// Names the checkpoint in errors (set by read_checkpoint / restore_checkpoint).
+  std::string source = "checkpoint";
+
+ private:
+  friend struct checkpoint_access;
+  const std::vector<unsigned char>* find(const std::string& name) const {
+    for (const auto& r : records_)
+      if (r.first == name) return &r.second;
+    return nullptr;
+  }
+  std::vector<std::pair<std::string, std::vector<unsigned char>>> records_;
+};
+
 /// Saves and restores the members of a model (a friend of bpcm::model).
 struct checkpoint_access {
   /// A hash of the sizes of the Config's stored types, so that a checkpoint of one configuration
@@ -169,6 +245,31 @@ struct checkpoint_access {
       detail::hash_in(h, v);
     h = detail::fnv1a({reinterpret_cast<const unsigned char*>(E::name), std::strlen(E::name)}, h);
     return h;
+  }
+
+  static void save_extras(const checkpoint_extras* extras, detail::checkpoint_writer& w) {
+    const std::size_t count = extras ? extras->records_.size() : 0;
+    w.put(static_cast<std::uint64_t>(count));
+    for (std::size_t i = 0; i < count; ++i) {
+      w.put(extras->records_[i].first);
+      w.put(extras->records_[i].second);
+    }
+  }
+
+  /// Reads the extras section; into `extras` if given (skipped otherwise, still checked).
+  static void load_extras(detail::checkpoint_reader& r, checkpoint_extras* extras) {
+    const std::size_t at = r.position();
+    std::uint64_t count = 0;
+    r.get(count, "extras record count");
+    checkpoint_extras read;
+    for (std::uint64_t i = 0; i < count; ++i) {
+      std::string name;
+      std::vector<unsigned char> bytes;
+      r.get(name, "extras record name"), r.get(bytes, "extras record");
+      r.check(!read.has(name), at, "extras record '", name, "' appears twice");
+      read.records_.emplace_back(std::move(name), std::move(bytes));
+    }
+    if (extras) extras->records_ = std::move(read.records_);
   }
 
   template <class M>
@@ -200,7 +301,7 @@ struct checkpoint_access {
   }
 
   template <class M>
-  static void load(M& m, detail::checkpoint_reader& r) {
+  static void load(M& m, detail::checkpoint_reader& r, checkpoint_extras* extras = nullptr) {
     constexpr int D = M::D;
     using E = typename M::element_type;
     using L = typename M::block_law_type;
@@ -347,6 +448,8 @@ struct checkpoint_access {
     load_history(block_history, r, "block contact history");
     std::vector<std::pair<index, voigt>> pending;
     r.get(pending, "pending generated-contact stresses");
+    checkpoint_extras read_extras;
+    load_extras(r, &read_extras);
     r.check(r.done(), r.position(), "payload has trailing bytes");
 
     // Rebuild the block system through add_body (which also builds the node–element incidence),
@@ -400,6 +503,10 @@ struct checkpoint_access {
     m.particle_history_ = std::move(particle_history);
     m.block_history_ = std::move(block_history);
     m.pending_stress_ = std::move(pending);
+    if (extras) {
+      extras->records_ = std::move(read_extras.records_);
+      extras->source = r.source();
+    }
   }
 
  private:
@@ -437,12 +544,14 @@ struct checkpoint_access {
   }
 };
 
-/// The checkpoint of `m` as bytes (header, payload, checksum).
+/// The checkpoint of `m` as bytes (header, payload, checksum), with the run's `extras` if any.
 template <class Config>
-std::vector<unsigned char> checkpoint_bytes(const model<Config>& m) {
+std::vector<unsigned char> checkpoint_bytes(const model<Config>& m,
+                                            const checkpoint_extras* extras = nullptr) {
   using M = model<Config>;
   detail::checkpoint_writer payload;
   checkpoint_access::save(m, payload);
+  checkpoint_access::save_extras(extras, payload);
   detail::checkpoint_writer out;
   out.bytes.insert(out.bytes.end(), std::begin(detail::checkpoint_magic),
                    std::end(detail::checkpoint_magic));
@@ -457,10 +566,11 @@ std::vector<unsigned char> checkpoint_bytes(const model<Config>& m) {
 
 /// Restores `m` from checkpoint bytes; `source` names them in errors. `m` must have the same
 /// Config as the model that wrote them; everything it held before is replaced. On error `m` is
-/// left as it was.
+/// left as it was. The extras section goes into `extras` if given.
 template <class Config>
 void restore_checkpoint(model<Config>& m, std::span<const unsigned char> bytes,
-                        const std::string& source = "checkpoint") {
+                        const std::string& source = "checkpoint",
+                        checkpoint_extras* extras = nullptr) {
   using M = model<Config>;
   auto header_field = [&](std::size_t offset, auto& value) {
     std::memcpy(&value, bytes.data() + offset, sizeof value);
@@ -495,14 +605,15 @@ void restore_checkpoint(model<Config>& m, std::span<const unsigned char> bytes,
           ": checksum mismatch (the file is corrupted)");
   detail::checkpoint_reader reader(bytes.subspan(checkpoint_header_size, size), source,
                                    checkpoint_header_size);
-  checkpoint_access::load(m, reader);
+  checkpoint_access::load(m, reader, extras);
 }
 
 /// Writes the checkpoint atomically: into `<path>.tmp`, flushed to disk, then renamed over
 /// `path`, so that `path` is always either the previous or the new complete checkpoint.
 template <class Config>
-void write_checkpoint(const model<Config>& m, const std::filesystem::path& path) {
-  const std::vector<unsigned char> bytes = checkpoint_bytes(m);
+void write_checkpoint(const model<Config>& m, const std::filesystem::path& path,
+                      const checkpoint_extras* extras = nullptr) {
+  const std::vector<unsigned char> bytes = checkpoint_bytes(m, extras);
   std::filesystem::path tmp = path;
   tmp += ".tmp";
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
@@ -526,14 +637,15 @@ void write_checkpoint(const model<Config>& m, const std::filesystem::path& path)
           " failed: ", ec.message());
 }
 
-/// Reads a checkpoint file into `m` (see restore_checkpoint).
+/// Reads a checkpoint file into `m` (see restore_checkpoint), its extras into `extras` if given.
 template <class Config>
-void read_checkpoint(model<Config>& m, const std::filesystem::path& path) {
+void read_checkpoint(model<Config>& m, const std::filesystem::path& path,
+                     checkpoint_extras* extras = nullptr) {
   std::ifstream in(path, std::ios::binary);
   require(in.good(), "checkpoint ", path.string(), ": cannot open for reading");
   const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
                                          std::istreambuf_iterator<char>());
-  restore_checkpoint(m, bytes, path.string());
+  restore_checkpoint(m, bytes, path.string(), extras);
 }
 
 /// Observer for model::run_until: a checkpoint every `interval` seconds of simulated time, into
@@ -556,13 +668,22 @@ struct checkpoint_every {
 
   template <class Config>
   void operator()(const model<Config>& m) {
+    (*this)(m, [](checkpoint_extras&) {});
+  }
+
+  /// As an observer that also saves the run's extras: `fill(extras)` is called only when a
+  /// checkpoint is due, to put the observers' cursors of this moment.
+  template <class Config, class Fill>
+  void operator()(const model<Config>& m, Fill&& fill) {
     if (next_ < 0.0) next_ = (std::floor(m.time / interval + 1e-9) + 1.0) * interval;
     // Due when the clock is within half a step of the mark (the clock is a sum of steps).
     if (m.time < next_ - 0.5 * m.time_step()) return;
     while (next_ <= m.time + 0.5 * m.time_step()) next_ += interval;
     std::filesystem::path path =
         folder / (keep_all ? stem + "_" + std::to_string(m.step_count) + ".bpcm" : stem + ".bpcm");
-    write_checkpoint(m, path);
+    checkpoint_extras extras;
+    fill(extras);
+    write_checkpoint(m, path, &extras);
     written.push_back(path);
   }
 

@@ -1,8 +1,10 @@
 #pragma once
 /// \file
 /// CSV histories (monitors): a header line, then one row per sample. Rows are flushed as they are
-/// written, so a run that stops early keeps every sample taken so far.
+/// written, so a run that stops early keeps every sample taken so far, and a restarted run can
+/// continue a history from the length it had at the checkpoint.
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
@@ -21,8 +23,33 @@ class csv_writer {
     out_.open(path, std::ios::trunc);
     require(static_cast<bool>(out_), "cannot open ", path.string(), " for writing");
     out_.precision(12);
-    for (std::size_t i = 0; i < columns_.size(); ++i) out_ << (i ? "," : "") << columns_[i];
-    out_ << '\n' << std::flush;
+    out_ << header() << std::flush;
+  }
+
+  /// Continues the history of an existing file (a restarted run): keeps its first `keep` bytes,
+  /// the header and the rows written up to the checkpoint (rows that the stopped run wrote after
+  /// it are dropped), and appends. The file's header must be this one.
+  csv_writer(const std::filesystem::path& path, std::vector<std::string> columns,
+             std::uintmax_t keep)
+      : path_(path), columns_(std::move(columns)) {
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    require(!ec, path.string(), ": cannot continue the history: the file is missing");
+    require(size >= keep, path.string(), ": cannot continue the history: it has ", size,
+            " bytes, fewer than the ", keep, " written up to the checkpoint");
+    std::string first;
+    {
+      std::ifstream in(path);
+      std::getline(in, first);
+    }
+    const std::string expected = header();
+    require(first + '\n' == expected && keep >= expected.size(), path.string(),
+            ": cannot continue the history: its header is '", first, "', expected '",
+            expected.substr(0, expected.size() - 1), "'");
+    std::filesystem::resize_file(path, keep);
+    out_.open(path, std::ios::app);
+    require(static_cast<bool>(out_), "cannot open ", path.string(), " for appending");
+    out_.precision(12);
   }
 
   /// Appends one row; it must have one value per column.
@@ -36,8 +63,15 @@ class csv_writer {
   }
 
   const std::filesystem::path& path() const { return path_; }
+  /// Bytes in the file so far (every row is flushed): what a checkpoint keeps.
+  std::uintmax_t bytes() const { return std::filesystem::file_size(path_); }
 
  private:
+  std::string header() const {
+    std::string h;
+    for (std::size_t i = 0; i < columns_.size(); ++i) h += (i ? "," : "") + columns_[i];
+    return h + '\n';
+  }
   std::filesystem::path path_;
   std::vector<std::string> columns_;
   std::ofstream out_;

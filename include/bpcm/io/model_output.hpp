@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <iterator>
@@ -74,7 +75,7 @@ std::array<double, 3> padded(const V& v) {
   return a;
 }
 inline std::string frame_number(std::size_t i) {
-  char buffer[16];
+  char buffer[24];  // room for any size_t
   std::snprintf(buffer, sizeof buffer, "%05zu", i);
   return buffer;
 }
@@ -116,9 +117,32 @@ class model_frames {
       series_.add(m.time, contacts, 2);
     }
     ++frames_;
+    times_.push_back(m.time);
   }
 
   std::size_t frames() const { return frames_; }
+  /// The times of the frames written so far (what a checkpoint keeps to resume the series).
+  const std::vector<double>& times() const { return times_; }
+
+  /// Continues a series after a restart: frames 0 .. times.size() − 1, written by the run that
+  /// was checkpointed, are registered again at their times and the next frame gets the next
+  /// number (later frames of the stopped run are overwritten as the run reaches them).
+  void resume(const std::vector<double>& times) {
+    require(frames_ == 0, "model_frames: resume before the first frame, ", frames_, " written");
+    for (std::size_t i = 0; i < times.size(); ++i) {
+      const std::string n = detail::frame_number(i);
+      std::vector<std::filesystem::path> parts{dir_ / (prefix_ + "_blocks_" + n + ".vtu"),
+                                               dir_ / (prefix_ + "_particles_" + n + ".vtu")};
+      if (contacts_) parts.push_back(dir_ / (prefix_ + "_contacts_" + n + ".vtu"));
+      for (std::size_t k = 0; k < parts.size(); ++k) {
+        require(std::filesystem::exists(parts[k]), "model_frames: cannot resume the series, frame ",
+                i, " (", parts[k].string(), ") is missing");
+        series_.add(times[i], parts[k], static_cast<int>(k));
+      }
+    }
+    frames_ = times.size();
+    times_ = times;
+  }
   const std::filesystem::path& pvd() const { return series_.path(); }
 
   /// Blocks: every element (live or deleted) as a triangle / tetrahedron over all block nodes.
@@ -246,6 +270,7 @@ class model_frames {
   vtk::precision precision_;
   vtk::pvd_series series_;
   std::size_t frames_ = 0;
+  std::vector<double> times_;
 };
 
 /// Counts bonds that have broken: every contact ever seen intact is remembered; a remembered one
@@ -279,6 +304,18 @@ class bond_tracker {
   std::size_t intact() const { return intact_now_.size(); }
   std::size_t broken() const { return ever_.size() - intact_now_.size(); }
 
+  /// Every bond seen intact so far, sorted (what a checkpoint keeps).
+  const std::vector<contact_key>& ever() const { return ever_; }
+  /// Continues the count after a restart from the bonds seen intact before the checkpoint; the
+  /// next update adds those intact now.
+  void resume(std::vector<contact_key> ever) {
+    require(std::is_sorted(ever.begin(), ever.end()) &&
+                std::adjacent_find(ever.begin(), ever.end()) == ever.end(),
+            "bond_tracker: resume needs sorted, unique contact keys");
+    ever_ = std::move(ever);
+    intact_now_.clear();
+  }
+
  private:
   std::vector<contact_key> ever_, intact_now_, merged_;
 };
@@ -290,6 +327,13 @@ class point_monitor {
   point_monitor(const std::filesystem::path& path, std::vector<index> nodes,
                 std::vector<std::string> labels, int dim)
       : nodes_(std::move(nodes)), csv_(path, columns(labels, dim, nodes_.size())), dim_(dim) {}
+  /// Continues the history in `path` from its first `keep` bytes (csv_writer's resume).
+  point_monitor(const std::filesystem::path& path, std::vector<index> nodes,
+                std::vector<std::string> labels, int dim, std::uintmax_t keep)
+      : nodes_(std::move(nodes)),
+        csv_(path, columns(labels, dim, nodes_.size()), keep),
+        dim_(dim) {}
+  const csv_writer& csv() const { return csv_; }
 
   template <class Model>
   void operator()(const Model& m) {
@@ -329,9 +373,11 @@ class point_monitor {
 class global_monitor {
  public:
   global_monitor(const std::filesystem::path& path, const bond_tracker* bonds = nullptr)
-      : bonds_(bonds),
-        csv_(path, {"time", "kinetic_energy", "total_mass", "particles", "live_elements",
-                    "replaced_elements", "intact_bonds", "broken_bonds", "time_step"}) {}
+      : bonds_(bonds), csv_(path, columns()) {}
+  /// Continues the history in `path` from its first `keep` bytes (csv_writer's resume).
+  global_monitor(const std::filesystem::path& path, const bond_tracker* bonds, std::uintmax_t keep)
+      : bonds_(bonds), csv_(path, columns(), keep) {}
+  const csv_writer& csv() const { return csv_; }
 
   template <class Model>
   void operator()(const Model& m) {
@@ -342,6 +388,11 @@ class global_monitor {
   }
 
  private:
+  static std::vector<std::string> columns() {
+    return {"time",         "kinetic_energy", "total_mass",
+            "particles",    "live_elements",  "replaced_elements",
+            "intact_bonds", "broken_bonds",   "time_step"};
+  }
   const bond_tracker* bonds_;
   csv_writer csv_;
 };

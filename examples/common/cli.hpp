@@ -1,0 +1,122 @@
+#pragma once
+// The command line of the example programs: `--name value` options and `--name` switches
+// declared by each program, `--help`, and `bpcm:` errors for anything else:
+//
+//   bpcm: rsa_slope: unknown option '--x' (usage: rsa_slope [--time SECONDS] ...)
+//   bpcm: rsa_slope: option --time needs a number, got 'abc'
+//   bpcm: rsa_slope: option --time needs a value
+//
+// Parsing runs once at start-up; the handlers are std::function for that reason only.
+
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <initializer_list>
+#include <iostream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "bpcm/core/error.hpp"
+
+namespace examples {
+
+class command_line {
+ public:
+  /// `usage` is the text after "usage: " that --help prints (and unknown options quote).
+  command_line(std::string program, std::string usage)
+      : program_(std::move(program)), usage_(std::move(usage)) {}
+
+  /// An option that takes a value: `apply(text)` is called with it.
+  command_line& option(std::string name, std::function<void(const std::string&)> apply) {
+    entries_.push_back({std::move(name), true, std::move(apply), {}});
+    return *this;
+  }
+  /// A switch without a value.
+  command_line& flag(std::string name, std::function<void()> apply) {
+    entries_.push_back({std::move(name), false, {}, std::move(apply)});
+    return *this;
+  }
+  /// Appends to the usage text (for options added by shared helpers).
+  void add_usage(const std::string& more) { usage_ += more; }
+
+  /// Applies argv in order; `--help`/`-h` prints the usage and exits with 0.
+  void parse(int argc, char** argv) const {
+    for (int i = 1; i < argc; ++i) {
+      const std::string name = argv[i];
+      if (name == "--help" || name == "-h") {
+        std::cout << "usage: " << usage_ << '\n';
+        std::exit(0);
+      }
+      const entry* e = find(name);
+      if (e == nullptr) bpcm::fail(program_, ": unknown option '", name, "' (usage: ", usage_, ")");
+      if (!e->takes_value) {
+        e->on_flag();
+        continue;
+      }
+      bpcm::require(i + 1 < argc, program_, ": option ", name, " needs a value");
+      e->on_value(argv[++i]);
+    }
+  }
+
+  /// A finite number: the whole text must parse.
+  double number(const std::string& option, const std::string& text) const {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    bpcm::require(used == text.size() && used > 0 && std::isfinite(v), program_, ": option ",
+                  option, " needs a number, got '", text, "'");
+    return v;
+  }
+  /// A number > 0.
+  double positive(const std::string& option, const std::string& text) const {
+    const double v = number(option, text);
+    bpcm::require(v > 0.0, program_, ": ", option, " must be > 0, got ", text);
+    return v;
+  }
+  /// An integer in [lo, hi].
+  long long integer(const std::string& option, const std::string& text, long long lo,
+                    long long hi) const {
+    const double v = number(option, text);
+    bpcm::require(
+        v == std::floor(v) && v >= static_cast<double>(lo) && v <= static_cast<double>(hi),
+        program_, ": ", option, " must be an integer in [", lo, ", ", hi, "], got ", text);
+    return static_cast<long long>(v);
+  }
+  /// One of the given words.
+  std::string choice(const std::string& option, const std::string& text,
+                     std::initializer_list<const char*> words) const {
+    std::string list;
+    for (const char* w : words) {
+      if (text == w) return text;
+      list += list.empty() ? "" : ", ";
+      list += w;
+    }
+    bpcm::fail(program_, ": ", option, " must be one of ", list, ", got '", text, "'");
+  }
+
+  const std::string& program() const { return program_; }
+  const std::string& usage() const { return usage_; }
+
+ private:
+  struct entry {
+    std::string name;
+    bool takes_value;
+    std::function<void(const std::string&)> on_value;
+    std::function<void()> on_flag;
+  };
+  const entry* find(const std::string& name) const {
+    for (const auto& e : entries_)
+      if (e.name == name) return &e;
+    return nullptr;
+  }
+  std::string program_;
+  std::string usage_;
+  std::vector<entry> entries_;
+};
+
+}  // namespace examples
