@@ -10,16 +10,19 @@
 /// full step. bpcm's leap-frog holds v at half steps; the full-step velocity is the mean of the
 /// two half steps around it, so one extra (untimed) step gives it.
 ///
-/// Usage: bpcm_chute --data FILE [--steps 1000] [--dim 3] [--skin 0.1]
+/// Usage: bpcm_chute --data FILE [--steps 1000] [--dim 3] [--skin 0.1] [--sort N] [--shuffle SEED]
 /// Threads: OMP_NUM_THREADS. Last line: particles=<N> steps=<S> seconds=<t>
 /// particle_steps_per_s=<r> threads=<T> ke=<KE per particle>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <numbers>
+#include <numeric>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -37,6 +40,8 @@ struct options {
   long steps = 1000;
   int dim = 3;
   double skin = 0.1;
+  long sort_every = 0;   ///< spatial sort every N Verlet rebuilds (0: never)
+  unsigned shuffle = 0;  ///< nonzero: load the particles in a random order (this seed)
 };
 
 options parse(int argc, char** argv) {
@@ -55,6 +60,10 @@ options parse(int argc, char** argv) {
       o.dim = std::stoi(value());
     } else if (a == "--skin") {
       o.skin = std::stod(value());
+    } else if (a == "--sort") {
+      o.sort_every = std::stol(value());
+    } else if (a == "--shuffle") {
+      o.shuffle = static_cast<unsigned>(std::stoul(value()));
     } else {
       bpcm::fail("bpcm_chute: unknown option '", a, "'");
     }
@@ -72,7 +81,12 @@ int run(const options& o) {
   dem_system<D, linear_spring_dashpot, no_damping, pocm> sys;
   const double kn = 2.0e5;
   sys.set_contact(0, 0, linear_spring_dashpot::params(kn, 2.0 / 7.0 * kn, 50.0, 0.0, 0.5));
-  for (std::size_t i = 0; i < data.size(); ++i) {
+  // The file's order is the settled lattice's (already spatially coherent); --shuffle loads the
+  // particles in a random order, as a generated or long-flowing packing would be stored.
+  std::vector<std::size_t> load(data.size());
+  std::iota(load.begin(), load.end(), std::size_t{0});
+  if (o.shuffle != 0) std::shuffle(load.begin(), load.end(), std::mt19937(o.shuffle));
+  for (const std::size_t i : load) {
     vec<D> x = data.x[i].head<D>();
     const double r = 0.5 * data.diameter[i];
     // LAMMPS's density is mass per volume (3D) or per area (2D), as bpcm's ball_volume.
@@ -93,22 +107,29 @@ int run(const options& o) {
   sys.gravity[0] = std::sin(tilt);
   sys.gravity[D - 1] = -std::cos(tilt);
   sys.skin = verlet_skin<D>(o.skin);
-  sys.integrate_orientation = false;  // LAMMPS's sphere style has no orientation either
+  sys.integrate_orientation = false;
+  sys.sort_every = o.sort_every;  // LAMMPS's sphere style has no orientation either
   sys.set_time_step(1.0e-4, true);
 
   const auto t0 = std::chrono::steady_clock::now();
   for (long s = 0; s < o.steps; ++s) sys.step();
   const auto t1 = std::chrono::steady_clock::now();
-  const std::vector<vec<D>> v_before = sys.particles.v;
+  // Half-step velocities by particle id: the extra step may sort the store.
+  std::vector<vec<D>> v_before(sys.particles.v.size());
+  const std::vector<bpcm::index> ids_before = sys.particle_ids();
+  for (std::size_t i = 0; i < v_before.size(); ++i)
+    v_before[static_cast<std::size_t>(ids_before[i])] = sys.particles.v[i];
   sys.step();
+  const std::vector<bpcm::index> ids = sys.particle_ids();
   double ke = 0.0;
-  for (bpcm::index i = 0; i < sys.particles.size(); ++i)
-    ke += 0.5 * sys.particles.m[i] *
-          (0.5 * (v_before[static_cast<std::size_t>(i)] + sys.particles.v[i])).squaredNorm();
+  for (bpcm::index i = 0; i < sys.particles.size(); ++i) {
+    const vec<D>& before = v_before[static_cast<std::size_t>(ids[static_cast<std::size_t>(i)])];
+    ke += 0.5 * sys.particles.m[i] * (0.5 * (before + sys.particles.v[i])).squaredNorm();
+  }
   const double n = static_cast<double>(sys.particles.size());
   const double seconds = std::chrono::duration<double>(t1 - t0).count();
-  std::printf("contacts=%zu candidates=%zu rebuilds=%ld\n", sys.contacts().size(),
-              sys.candidate_count(), sys.rebuilds());
+  std::printf("contacts=%zu candidates=%zu rebuilds=%ld sorts=%ld\n", sys.contacts().size(),
+              sys.candidate_count(), sys.rebuilds(), sys.sorts());
   std::printf("particles=%zu steps=%ld seconds=%.4f particle_steps_per_s=%.6g threads=%d ke=%.9g\n",
               static_cast<std::size_t>(n), o.steps, seconds,
               n * static_cast<double>(o.steps) / seconds, parallel_threads(), ke / n);

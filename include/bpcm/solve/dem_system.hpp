@@ -49,6 +49,7 @@
 #include "bpcm/solve/pair_contact_list.hpp"
 #include "bpcm/solve/parallel.hpp"
 #include "bpcm/solve/particle_integrator.hpp"
+#include "bpcm/solve/spatial_sort.hpp"
 #include "bpcm/solve/time_step.hpp"
 
 namespace bpcm {
@@ -87,6 +88,10 @@ class dem_system {
   /// Broad-phase candidates are reused until something moved more than half this skin
   /// (detect/verlet.hpp); 0 rebuilds them whenever anything moved.
   verlet_skin<D> skin{0.0};
+  /// Spatial sorting of the particle store (solve/spatial_sort.hpp) at every `sort_every`-th
+  /// Verlet rebuild, the first one included; 0: never. Sorting renumbers the particles:
+  /// particle_ids() says which particle (by its index when added) sits in each slot.
+  long sort_every = 0;
   /// Periodic axes for particles (none by default); set before the first step.
   periodic_box<D> box;
   double time = 0.0;
@@ -330,6 +335,15 @@ class dem_system {
   std::size_t candidate_count() const { return pairs_.size(); }
   /// Number of broad-phase rebuilds so far.
   long rebuilds() const { return rebuilds_; }
+  /// Number of spatial sorts so far.
+  long sorts() const { return sorts_; }
+
+  /// ids[i]: the index particle i had when it was added (the store order before any sort).
+  std::vector<index> particle_ids() const {
+    std::vector<index> ids = ids_;
+    for (auto i = static_cast<index>(ids.size()); i < particles.size(); ++i) ids.push_back(i);
+    return ids;
+  }
 
  private:
   static constexpr bool bonding = bonding_contact_law<Law, D>;
@@ -590,6 +604,7 @@ class dem_system {
 
   /// Rebuilds the candidate pair list and moves the contact states onto it by key.
   void rebuild() {
+    if (sort_every > 0 && rebuilds_ % sort_every == 0) sort_particles();
     find_candidates();
     image_.build(box);
     pair_contact_list<D, state>& next = spare_;
@@ -654,6 +669,88 @@ class dem_system {
     pairs_.index_by_particle(static_cast<std::size_t>(particles.size()));
     pairs_.reset_step_arrays();
     ++rebuilds_;
+  }
+
+  /// Puts the store in Morton order of cells one largest diameter wide and renumbers
+  /// everything that holds particle indices: the pair list and its states (mirrored where the
+  /// two bodies swap), the block-contact history, waiting bonds and the ids.
+  void sort_particles() {
+    using mirror = contact_state_mirror<Law>;
+    if constexpr (!mirror::template available<D>) {
+      fail("dem_system: sort_every needs a contact law whose state can be mirrored ",
+           "(contact_state_mirror, solve/spatial_sort.hpp)");
+    } else {
+      const auto n = static_cast<std::size_t>(particles.size());
+      if (n < 2) return;
+      double r_max = 0.0;
+      for (double r : particles.r) r_max = std::max(r_max, r);
+      const std::vector<index> order = spatial_order<D>(particles.x, 2.0 * r_max);
+      std::vector<index> now(n);  // old index → new index
+      for (std::size_t i = 0; i < n; ++i) now[static_cast<std::size_t>(order[i])] = index(i);
+      permute_particles<D>(particles, order);
+      std::vector<index> ids = particle_ids();
+      ids_.resize(n);
+      for (std::size_t i = 0; i < n; ++i) ids_[i] = ids[static_cast<std::size_t>(order[i])];
+      // Pairs: new numbers, a < b (mirroring swapped states), then sorted by (a, b).
+      const std::size_t ne = pairs_.size();
+      std::vector<std::size_t> by_key(ne);
+      for (std::size_t e = 0; e < ne; ++e) {
+        index a = now[static_cast<std::size_t>(pairs_.a[e])];
+        index b = now[static_cast<std::size_t>(pairs_.b[e])];
+        if (a > b) {
+          std::swap(a, b);
+          mirror::template apply<D>(pairs_.state[e]);
+        }
+        pairs_.a[e] = a;
+        pairs_.b[e] = b;
+        by_key[e] = e;
+      }
+      std::sort(by_key.begin(), by_key.end(), [this](std::size_t x, std::size_t y) {
+        return std::pair{pairs_.a[x], pairs_.b[x]} < std::pair{pairs_.a[y], pairs_.b[y]};
+      });
+      pair_contact_list<D, state>& sorted = spare_;
+      sorted.clear_topology();
+      sorted.state.clear();
+      sorted.active.clear();
+      for (std::size_t e : by_key) {
+        sorted.a.push_back(pairs_.a[e]);
+        sorted.b.push_back(pairs_.b[e]);
+        sorted.state.push_back(pairs_.state[e]);
+        sorted.active.push_back(pairs_.active[e]);
+      }
+      std::swap(pairs_, spare_);
+      // Block contacts and waiting bonds: keyed histories with new numbers.
+      const auto renumber = [&now](const contact_history<state>& h, bool pairs) {
+        std::vector<std::pair<contact_key, state>> items;
+        for (std::size_t i = 0; i < h.keys().size(); ++i) {
+          contact_key k = h.keys()[i];
+          state st = h.state(static_cast<index>(i));
+          k.a = now[static_cast<std::size_t>(k.a)];
+          if (pairs) {
+            k.b = now[static_cast<std::size_t>(k.b)];
+            if (k.a > k.b) {
+              std::swap(k.a, k.b);
+              mirror::template apply<D>(st);
+            }
+          }
+          items.push_back({k, st});
+        }
+        std::sort(items.begin(), items.end(),
+                  [](const auto& x, const auto& y) { return x.first < y.first; });
+        contact_history<state> out;
+        std::vector<contact_key> keys;
+        for (const auto& it : items) keys.push_back(it.first);
+        out.merge(keys);
+        for (std::size_t i = 0; i < items.size(); ++i)
+          out.state(static_cast<index>(i)) = items[i].second;
+        return out;
+      };
+      block_history_ = renumber(block_history_, false);
+      pending_bonds_ = renumber(pending_bonds_, true);
+      block_contacts_.clear();
+      ++sorts_;
+      ++version_;
+    }
   }
 
   /// Particle–block contacts at the current positions, with their history.
@@ -765,6 +862,8 @@ class dem_system {
   bool detected_ = false;
   long version_ = 0;
   long rebuilds_ = 0;
+  long sorts_ = 0;
+  std::vector<index> ids_;  // see particle_ids()
   int materials_ = 0;
   std::vector<params> table_;
   std::vector<char> set_;

@@ -1,0 +1,172 @@
+#pragma once
+/// \file
+/// Spatial sorting of the particle store (memory locality): particles close in space are put
+/// close in memory, in Morton (Z-curve) order of grid cells about one particle diameter wide,
+/// so that the contact kernels read neighbours from the same cache lines. A flowing or
+/// generated (shuffled) packing loses its order; re-sorting now and then restores it
+/// (solve/dem_system.hpp does it at Verlet rebuilds).
+///
+/// Renumbering swaps the bodies of some particle pairs (a < b must hold in the new numbers), so
+/// the contact state must be mirrored: contact_state_mirror<Law> says how, for the laws of the
+/// library, or through a law's own `mirror<D>(state&)`.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <span>
+#include <vector>
+
+#include "bpcm/core/dimension.hpp"
+#include "bpcm/core/error.hpp"
+#include "bpcm/core/types.hpp"
+#include "bpcm/law/brittle_mohr_coulomb.hpp"
+#include "bpcm/law/linear_spring_dashpot.hpp"
+#include "bpcm/particle/particle_store.hpp"
+
+namespace bpcm {
+
+/// How the state of a contact changes when its two bodies swap roles (body 1 ↔ body 2): the
+/// normal and the relative displacement change sign, so every vector held "on body 2" or "of
+/// body 2 relative to body 1" does too; scalars stay. `available` is false for a law that says
+/// nothing, and sorting is then refused.
+template <class Law>
+struct contact_state_mirror {
+  template <int D>
+  static constexpr bool available = requires(typename Law::template state<D>& s) {
+    Law::template mirror<D>(s);
+  };
+  template <int D>
+  static void apply(typename Law::template state<D>& s) {
+    Law::template mirror<D>(s);
+  }
+};
+
+/// Shear history ξ: the tangential displacement of body 2 relative to body 1.
+template <>
+struct contact_state_mirror<linear_spring_dashpot> {
+  template <int D>
+  static constexpr bool available = true;
+  template <int D>
+  static void apply(linear_spring_dashpot::state<D>& s) {
+    s.shear = -s.shear;
+  }
+};
+
+/// Shear force on body 2; the normal force and the bond strengths are symmetric.
+template <>
+struct contact_state_mirror<brittle_mohr_coulomb> {
+  template <int D>
+  static constexpr bool available = true;
+  template <int D>
+  static void apply(brittle_mohr_coulomb::state<D>& s) {
+    s.fs = -s.fs;
+  }
+};
+
+namespace detail {
+/// Spreads the low 21 bits of v so that two zero bits follow each (3D), or the low 32 bits with
+/// one zero bit after each (2D).
+inline std::uint64_t spread_bits(std::uint64_t v, int dims) {
+  if (dims == 2) {
+    v &= 0xffffffffULL;
+    v = (v | (v << 16)) & 0x0000ffff0000ffffULL;
+    v = (v | (v << 8)) & 0x00ff00ff00ff00ffULL;
+    v = (v | (v << 4)) & 0x0f0f0f0f0f0f0f0fULL;
+    v = (v | (v << 2)) & 0x3333333333333333ULL;
+    v = (v | (v << 1)) & 0x5555555555555555ULL;
+    return v;
+  }
+  v &= 0x1fffffULL;
+  v = (v | (v << 32)) & 0x1f00000000ffffULL;
+  v = (v | (v << 16)) & 0x1f0000ff0000ffULL;
+  v = (v | (v << 8)) & 0x100f00f00f00f00fULL;
+  v = (v | (v << 4)) & 0x10c30c30c30c30c3ULL;
+  v = (v | (v << 2)) & 0x1249249249249249ULL;
+  return v;
+}
+}  // namespace detail
+
+/// The store order that sorts particles by the Morton code of their cell (edge `cell`):
+/// order[new] = old. Ties (one cell) keep their present order, so a sorted store stays as it is.
+template <int D>
+std::vector<index> spatial_order(std::span<const vec<D>> x, double cell) {
+  require(std::isfinite(cell) && cell > 0.0, "spatial_order: cell size must be positive, got ",
+          cell);
+  std::vector<index> order(x.size());
+  std::iota(order.begin(), order.end(), index{0});
+  if (x.empty()) return order;
+  vec<D> lo = x[0], hi = x[0];
+  for (const vec<D>& p : x) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  constexpr int bits = D == 2 ? 32 : 21;
+  const double max_cell = static_cast<double>((std::uint64_t{1} << bits) - 1);
+  // Cells coarser than asked when the extent would need more than `bits` bits per axis.
+  double h = cell;
+  for (int k = 0; k < D; ++k) h = std::max(h, (hi[k] - lo[k]) / max_cell);
+  std::vector<std::uint64_t> key(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    std::uint64_t code = 0;
+    for (int k = 0; k < D; ++k) {
+      const double c = std::clamp(std::floor((x[i][k] - lo[k]) / h), 0.0, max_cell);
+      code |= detail::spread_bits(static_cast<std::uint64_t>(c), D) << k;
+    }
+    key[i] = code;
+  }
+  std::stable_sort(order.begin(), order.end(), [&key](index a, index b) {
+    return key[static_cast<std::size_t>(a)] < key[static_cast<std::size_t>(b)];
+  });
+  return order;
+}
+
+namespace detail {
+template <class T>
+void permute(std::vector<T>& v, std::span<const index> order, std::vector<T>& scratch) {
+  scratch.resize(v.size());
+  for (std::size_t i = 0; i < order.size(); ++i) scratch[i] = v[static_cast<std::size_t>(order[i])];
+  v.swap(scratch);
+}
+}  // namespace detail
+
+/// Reorders every array of the store: particle `order[i]` becomes particle i.
+template <int D>
+void permute_particles(particle_store<D>& ps, std::span<const index> order) {
+  // Eleven arrays; a new field of particle_store must be permuted here too.
+  static_assert(sizeof(particle_store<D>) == 11 * sizeof(std::vector<double>),
+                "permute_particles: particle_store changed, permute its new arrays");
+  require(order.size() == static_cast<std::size_t>(ps.size()), "permute_particles: order has ",
+          order.size(), " entries for ", ps.size(), " particles");
+  {
+    std::vector<vec<D>> s;
+    detail::permute(ps.x, order, s);
+    detail::permute(ps.v, order, s);
+    detail::permute(ps.f, order, s);
+  }
+  {
+    std::vector<rotation<D>> s;
+    detail::permute(ps.q, order, s);
+  }
+  {
+    std::vector<angular<D>> s;
+    detail::permute(ps.w, order, s);
+    detail::permute(ps.torque, order, s);
+  }
+  {
+    std::vector<double> s;
+    detail::permute(ps.r, order, s);
+    detail::permute(ps.m, order, s);
+    detail::permute(ps.inertia, order, s);
+  }
+  {
+    std::vector<int> s;
+    detail::permute(ps.material, order, s);
+  }
+  {
+    std::vector<std::uint8_t> s;
+    detail::permute(ps.fixed, order, s);
+  }
+}
+
+}  // namespace bpcm
