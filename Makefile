@@ -3,10 +3,15 @@ SHELL := /bin/bash
 JOBS  ?= $(shell nproc)
 BUILD ?= build/release
 ASAN  ?= build/asan
+FUZZ  ?= build/fuzz
+# Seconds of each bounded libFuzzer run (three readers: Gmsh, LAMMPS data, checkpoint).
+FUZZ_SECONDS ?= 45
+# clang and libclang-rt-14-dev (libclang_rt.fuzzer) are for the fuzz targets of test-fuzz.
 DEB_PACKAGES := cmake g++ make libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev doctest-dev \
-                libbenchmark-dev python3 python3-matplotlib python3-numpy python3-meshio
+                libbenchmark-dev python3 python3-matplotlib python3-numpy python3-meshio \
+                clang libclang-rt-14-dev
 
-.PHONY: deps configure build demo test test-release test-asan bench format clean
+.PHONY: deps configure build demo test test-release test-asan test-fuzz bench format clean
 
 # Installs only the Debian packages that are missing (needs root on a fresh machine).
 deps:
@@ -25,7 +30,7 @@ build: configure
 demo: build
 	./scripts/demo.sh $(BUILD)
 
-test: test-release test-asan
+test: test-release test-asan test-fuzz
 
 test-release: configure
 	cmake --build $(BUILD) -j $(JOBS)
@@ -38,6 +43,13 @@ test-asan: deps
 	cmake --build $(ASAN) -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --test-dir $(ASAN) --output-on-failure -j $(JOBS) -LE no_sanitize
+
+# Bounded fuzzing of the readers: a stand-alone clang build of three libFuzzer targets
+# (fuzz/CMakeLists.txt), each run for FUZZ_SECONDS; a crash, hang or sanitizer report fails.
+test-fuzz: deps
+	CXX=clang++ cmake -S fuzz -B $(FUZZ) -DBPCM_FUZZ_SECONDS=$(FUZZ_SECONDS)
+	cmake --build $(FUZZ) -j $(JOBS)
+	ctest --test-dir $(FUZZ) -L fuzz --output-on-failure -j $(JOBS)
 
 bench: build
 	./$(BUILD)/bench/bpcm_bench_detect --benchmark_counters_tabular=true

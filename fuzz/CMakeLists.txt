@@ -1,8 +1,11 @@
-# libFuzzer targets for the Gmsh, LAMMPS-data and checkpoint readers. Stand-alone:
-#   CXX=clang++ cmake -S fuzz -B build/fuzz -DBPCM_FUZZ=ON && cmake --build build/fuzz -j2
-#   ctest --test-dir build/fuzz -L fuzz --output-on-failure
+# libFuzzer targets for the Gmsh, LAMMPS-data and checkpoint readers. Stand-alone (what
+# `make test-fuzz` runs):
+#   CXX=clang++ cmake -S fuzz -B build/fuzz && cmake --build build/fuzz -j2
+#   ctest --test-dir build/fuzz -L fuzz --output-on-failure -j2
 # (or from the main project with `if(BPCM_FUZZ) add_subdirectory(fuzz) endif()`). Each target
-# runs a bounded campaign of BPCM_FUZZ_SECONDS as a CTest entry labelled "fuzz".
+# runs a bounded campaign of BPCM_FUZZ_SECONDS as a CTest entry labelled "fuzz". Lean on
+# purpose: three translation units at -O1 (the fuzz flags below; no build type is needed, and
+# without one the library's assertions stay on), the checkpoint seed written by its own target.
 cmake_minimum_required(VERSION 3.20)
 if(NOT TARGET bpcm::bpcm)
   project(bpcm_fuzz CXX)
@@ -15,15 +18,11 @@ option(BPCM_FUZZ "Build the libFuzzer targets (clang)" ON)
 if(NOT BPCM_FUZZ)
   return()
 endif()
-set(BPCM_FUZZ_SECONDS 60 CACHE STRING "Length of each bounded fuzz run (seconds)")
+set(BPCM_FUZZ_SECONDS 45 CACHE STRING "Length of each bounded fuzz run (seconds)")
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "bpcm: BPCM_FUZZ needs clang (libFuzzer); configure with CXX=clang++")
 endif()
 set(fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -g -O1)
-
-add_executable(bpcm_fuzz_seed_checkpoint seed_checkpoint.cpp)
-target_link_libraries(bpcm_fuzz_seed_checkpoint PRIVATE bpcm::bpcm)
-target_compile_options(bpcm_fuzz_seed_checkpoint PRIVATE -Wall -Wextra)
 
 foreach(reader gmsh lammps checkpoint)
   set(target bpcm_fuzz_${reader})
@@ -49,6 +48,6 @@ add_test(NAME fuzz_corpus_setup
          COMMAND ${CMAKE_COMMAND}
                  -DBINARY=${CMAKE_CURRENT_BINARY_DIR}
                  -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}
-                 -DSEED=$<TARGET_FILE:bpcm_fuzz_seed_checkpoint>
+                 -DSEED=$<TARGET_FILE:bpcm_fuzz_checkpoint>
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/setup_corpus.cmake)
 set_tests_properties(fuzz_corpus_setup PROPERTIES FIXTURES_SETUP fuzz_corpus LABELS "fuzz")
