@@ -32,14 +32,14 @@ if(BPCM_BUILD_TESTS)
   add_test(NAME example_bedding_slope_restart
            COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:bedding_slope>
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/restart -DT=1.0 -DHALF=0.5
-                   -DFRAMES=2 -DHALF_FRAMES=1
+                   -DFRAMES=2 -DHALF_FRAMES=1 -DARGS=--no-plots
                    -P ${PROJECT_SOURCE_DIR}/examples/common/restart_check.cmake)
   set_tests_properties(example_bedding_slope_restart PROPERTIES LABELS "example;no_sanitize")
   add_test(NAME example_bedding_slope_3d_restart
            COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:bedding_slope>
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/restart_3d -DT=0.06 -DHALF=0.03
                    -DFRAMES=2 -DHALF_FRAMES=1
-                   "-DARGS=--dim;3"
+                   "-DARGS=--no-plots;--dim;3"
                    -P ${PROJECT_SOURCE_DIR}/examples/common/restart_check.cmake)
   set_tests_properties(example_bedding_slope_3d_restart PROPERTIES LABELS "example;no_sanitize")
 endif()

@@ -80,6 +80,7 @@ class checkpoint_observer {
   checkpoint_observer(const restart_options& r, const std::filesystem::path& folder,
                       const std::string& program, Fill fill)
       : fill_(std::move(fill)), program_(program) {
+    if (r.checkpoint_every > 0.0) std::filesystem::create_directories(folder);
     if (r.checkpoint_every > 0.0)
       every_.emplace(r.checkpoint_every, folder, program + "_checkpoint", true);
   }

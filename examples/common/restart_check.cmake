@@ -1,12 +1,23 @@
-# The restart contract of an example, as a CTest script:
+# The restart contract of an example, as a CTest script. For an example with --time (the
+# landslides):
 #   1. PROGRAM ARGS --time T --frames FRAMES                      (a plain run to T)
 #   2. PROGRAM ARGS --time HALF --frames HALF_FRAMES --checkpoint-every HALF   (stops at T/2)
 #   3. PROGRAM ARGS --time T --frames FRAMES --restart <the checkpoint of 2>  (same --out as 2)
 # Run 3 must end with the same closing line as run 1, and report the same frame count, initial
 # and final mass, replaced elements and broken bonds: its outputs continue those of run 2.
 #   cmake -DPROGRAM=exe -DWORK=dir -DT=0.1 -DHALF=0.05 -DFRAMES=2 -DHALF_FRAMES=1
-#         [-DARGS="--dim;3"] -P restart_check.cmake
-foreach(var PROGRAM WORK T HALF FRAMES HALF_FRAMES)
+#         [-DARGS="--no-plots;--dim;3"] -P restart_check.cmake
+# For an example that runs to its own end (uniaxial_compression), with -DEVERY=S instead of T:
+#   1. PROGRAM ARGS --checkpoint-every EVERY --out WORK/run  (one checkpoint on the way)
+#   2. PROGRAM ARGS --out WORK/run --restart <that checkpoint>
+# Run 2 must end with the same LAST_LINES lines as run 1, and the files FILES (relative to
+# WORK/run) must come out byte for byte as run 1 left them.
+if(DEFINED EVERY)
+  set(required PROGRAM WORK EVERY LAST_LINES)
+else()
+  set(required PROGRAM WORK T HALF FRAMES HALF_FRAMES)
+endif()
+foreach(var IN LISTS required)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "restart_check: ${var} is not set")
   endif()
@@ -15,7 +26,7 @@ file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 
 function(run_example name)
-  execute_process(COMMAND ${PROGRAM} ${ARGS} --no-plots ${ARGN}
+  execute_process(COMMAND ${PROGRAM} ${ARGS} ${ARGN}
                   OUTPUT_VARIABLE out ERROR_VARIABLE err RESULT_VARIABLE rc)
   file(WRITE ${WORK}/${name}.txt "${out}")
   if(NOT rc EQUAL 0)
@@ -34,19 +45,62 @@ function(summary text result)
   set(${result} "${frames}\n${mass}\n${counts}\n${last}" PARENT_SCOPE)
 endfunction()
 
+function(the_checkpoint folder result)
+  file(GLOB checkpoints ${folder}/*checkpoint*.bpcm)
+  list(LENGTH checkpoints count)
+  if(NOT count EQUAL 1)
+    message(FATAL_ERROR "restart_check: expected one checkpoint in ${folder}, found "
+                        "${count}: ${checkpoints}")
+  endif()
+  set(${result} ${checkpoints} PARENT_SCOPE)
+endfunction()
+
+function(require_restarted text)
+  if(NOT text MATCHES "restarted from ")
+    message(FATAL_ERROR "restart_check: the restarted run does not say it restarted:\n${text}")
+  endif()
+endfunction()
+
+if(DEFINED EVERY)
+  run_example(plain --checkpoint-every ${EVERY} --out ${WORK}/run)
+  foreach(f IN LISTS FILES)
+    configure_file(${WORK}/run/${f} ${WORK}/plain_files/${f} COPYONLY)
+  endforeach()
+  the_checkpoint(${WORK}/run checkpoint)
+  run_example(restarted --out ${WORK}/run --restart ${checkpoint})
+  require_restarted("${restarted_out}")
+  foreach(name plain restarted)
+    string(REGEX REPLACE "\n$" "" text "${${name}_out}")
+    string(REPLACE ";" "<semicolon>" text "${text}")  # a ';' in a line would split it
+    string(REPLACE "\n" ";" lines "${text}")
+    list(LENGTH lines n)
+    math(EXPR first "${n} - ${LAST_LINES}")
+    list(SUBLIST lines ${first} ${LAST_LINES} tail)
+    string(REPLACE ";" "\n" ${name} "${tail}")
+    string(REPLACE "<semicolon>" ";" ${name} "${${name}}")
+  endforeach()
+  if(NOT plain STREQUAL restarted)
+    message(FATAL_ERROR "restart_check: the restarted run ends differently\n"
+                        "plain:\n${plain}\nrestarted:\n${restarted}")
+  endif()
+  foreach(f IN LISTS FILES)
+    execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/plain_files/${f}
+                            ${WORK}/run/${f} RESULT_VARIABLE differ)
+    if(differ)
+      message(FATAL_ERROR "restart_check: ${f} of the restarted run differs from the plain run's")
+    endif()
+  endforeach()
+  message(STATUS "restart_check: same ending and files (${FILES}) after a restart from "
+                 "${checkpoint}:\n${restarted}")
+  return()
+endif()
+
 run_example(plain --time ${T} --frames ${FRAMES} --out ${WORK}/plain)
 run_example(first_half --time ${HALF} --frames ${HALF_FRAMES} --checkpoint-every ${HALF}
             --out ${WORK}/restart)
-file(GLOB checkpoints ${WORK}/restart/*checkpoint*.bpcm)
-list(LENGTH checkpoints count)
-if(NOT count EQUAL 1)
-  message(FATAL_ERROR "restart_check: expected one checkpoint in ${WORK}/restart, found "
-                      "${count}: ${checkpoints}\n${first_half_out}")
-endif()
-run_example(restarted --time ${T} --frames ${FRAMES} --out ${WORK}/restart --restart ${checkpoints})
-if(NOT restarted_out MATCHES "restarted from ")
-  message(FATAL_ERROR "restart_check: the restarted run does not say it restarted:\n${restarted_out}")
-endif()
+the_checkpoint(${WORK}/restart checkpoint)
+run_example(restarted --time ${T} --frames ${FRAMES} --out ${WORK}/restart --restart ${checkpoint})
+require_restarted("${restarted_out}")
 summary("${plain_out}" plain)
 summary("${restarted_out}" restarted)
 if(NOT plain STREQUAL restarted)

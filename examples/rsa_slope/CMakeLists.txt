@@ -25,7 +25,7 @@ if(BPCM_BUILD_TESTS)
   add_test(NAME example_rsa_slope_restart
            COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:rsa_slope>
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/restart -DT=0.02 -DHALF=0.01
-                   -DFRAMES=2 -DHALF_FRAMES=1
+                   -DFRAMES=2 -DHALF_FRAMES=1 -DARGS=--no-plots
                    -P ${PROJECT_SOURCE_DIR}/examples/common/restart_check.cmake)
   set_tests_properties(example_rsa_slope_restart PROPERTIES LABELS "example;no_sanitize")
   add_test(NAME example_rsa_slope_rejects_bad_interval COMMAND rsa_slope --checkpoint-every 2s)

@@ -27,4 +27,15 @@ if(BPCM_BUILD_TESTS)
   set_tests_properties(example_uniaxial_compression_bad_replace PROPERTIES
     PASS_REGULAR_EXPRESSION "bpcm: uniaxial_compression: --replace must be single, cluster or none, got 'some'"
     LABELS "example;no_sanitize")
+  # Restart: the 200-element run with one checkpoint on the way (at 0.008 s of about 0.016 s,
+  # before any element is replaced), and a run restarted from it, end with the same last six
+  # lines (steps, replacements, peak, closing line) and the same curve CSV and VTK series.
+  add_test(NAME example_uniaxial_compression_restart
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:uniaxial_compression>
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/restart -DEVERY=0.008 -DLAST_LINES=6
+                   "-DARGS=--elements;200;--vtk;${CMAKE_CURRENT_BINARY_DIR}/restart/run/vtk"
+                   "-DFILES=stress_strain.csv;vtk/uniaxial_compression.pvd"
+                   -P ${PROJECT_SOURCE_DIR}/examples/common/restart_check.cmake)
+  set_tests_properties(example_uniaxial_compression_restart PROPERTIES
+                       LABELS "example;no_sanitize")
 endif()

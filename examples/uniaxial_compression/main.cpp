@@ -5,19 +5,23 @@
 //                        [--dilation-deg 10] [--youngs 30e9] [--poisson 0.25]
 //                        [--elements 7580] [--csv FILE] [--vtk DIR] [--plot FILE.png] [--out DIR]
 //                        [--platens smooth|rough] [--replace single|cluster|none] [--seed 1]
-//                        [--max-strain-factor 3]
+//                        [--max-strain-factor 3] [--checkpoint-every SECONDS] [--restart FILE]
 //
 // Runs on bpcm::model<Config>: past the peak, elements whose strength has softened to zero are
 // replaced by one particle each (single, the default and the paper's choice), by a seeded random
 // cluster (cluster), or stay in the mesh (none). Prints progress, writes the CSV
 // `axial_strain,axial_stress` (compression positive) and ends with the line `peak_stress=<Pa>`.
 // With --out DIR it also writes DIR/final_elements.csv and DIR/final_particles.csv, the state at
-// the end (plot_failure.py draws them).
+// the end (plot_failure.py draws them). --checkpoint-every writes
+// <--out or .>/uniaxial_compression_checkpoint_<step>.bpcm every SECONDS of simulated time;
+// --restart FILE (same options otherwise) continues one to the end of the test, the curve CSV
+// and the VTK series continued, with the same closing line as the run that never stopped.
 
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -26,6 +30,7 @@
 #include "bpcm/io/csv.hpp"
 #include "bpcm/io/vtk.hpp"
 #include "cli.hpp"
+#include "restart.hpp"
 #include "uniaxial_model.hpp"
 
 namespace {
@@ -37,6 +42,7 @@ struct command_line {
   uniaxial::model_options model;
   bool elements_given = false;
   std::optional<fs::path> csv, vtk, plot, out;
+  examples::restart_options restart;  ///< --checkpoint-every, --restart
 };
 
 command_line parse(int argc, char** argv) {
@@ -81,6 +87,7 @@ command_line parse(int argc, char** argv) {
     c.run.elements = static_cast<int>(cli.integer("--elements", v, 1, 100000000));
     c.elements_given = true;
   });
+  c.restart.add_to(cli);
   cli.parse(argc, argv);
   // 3D is coarser by default: 6 × 6 × 12 hexahedra of 6 tetrahedra = 2592 tet4.
   if (c.run.dim == 3 && !c.elements_given) c.run.elements = 2592;
@@ -185,15 +192,23 @@ int run(const command_line& c) {
       D, o.youngs, o.poisson, o.cohesion, o.tension, o.friction_deg, o.dilation_deg,
       o.rough_platens ? "rough" : "frictionless", mode);
   (void)uniaxial::material(o);  // validates the material before any output file is created
-  bpcm::csv_writer csv(*c.csv, {"axial_strain", "axial_stress"});
+  const std::vector<std::string> columns{"axial_strain", "axial_stress"};
+  std::optional<bpcm::csv_writer> csv;  // a restart continues the curve instead (below)
+  if (!c.restart.restarting()) csv.emplace(*c.csv, columns);
   std::optional<bpcm::vtk::pvd_series> series;
   if (c.vtk) series.emplace(*c.vtk / "uniaxial_compression.pvd");
+  auto frame_file = [&](std::size_t i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04zu.vtu", i);
+    return *c.vtk / name;
+  };
   const int frame_every = 20;  // samples between VTK frames
-  int sample = 0, frame = 0;
+  int sample = 0;
+  std::vector<double> frame_times;
   double peak_so_far = 0.0;
   const double analytic = uniaxial::analytical_ucs(o);
   auto observe = [&](const auto& m, double strain, double stress, bool last) {
-    csv.row({strain, stress});
+    csv->row({strain, stress});
     peak_so_far = std::max(peak_so_far, stress);
     if (sample % 40 == 0 || last) {
       int failed = 0;
@@ -207,15 +222,61 @@ int run(const command_line& c) {
       std::fflush(stdout);
     }
     if (series && (sample % frame_every == 0 || last)) {
-      char name[32];
-      std::snprintf(name, sizeof name, "frame_%04d.vtu", frame++);
-      write_frame(m.blocks, *c.vtk / name);
-      series->add(m.time, *c.vtk / name);
+      const fs::path file = frame_file(frame_times.size());
+      write_frame(m.blocks, file);
+      series->add(m.time, file);
+      frame_times.push_back(m.time);
     }
     ++sample;
   };
+  // --restart: the model, the loop's platen travel and sample cursor, the curve so far and the
+  // outputs' cursors come back from the checkpoint (there is no --time: the run goes on to its
+  // end as the one that wrote the checkpoint would have).
+  auto restore = [&](auto& m, uniaxial::loop_state& state, uniaxial::result& r) {
+    const auto x = examples::restore(m, c.restart, "uniaxial_compression",
+                                     std::numeric_limits<double>::infinity());
+    if (!x) return;
+    state.displacement = x->template get<double>("displacement");
+    state.next_sample = x->template get<double>("next_sample");
+    r.steps = x->template get<long>("steps");
+    r.strain = x->template get_all<double>("curve_strain");
+    r.stress = x->template get_all<double>("curve_stress");
+    r.peak_stress = x->template get<double>("peak_stress");
+    r.peak_strain = x->template get<double>("peak_strain");
+    sample = x->template get<int>("sample");
+    peak_so_far = x->template get<double>("peak_so_far");
+    frame_times = x->template get_all<double>("frame_times");
+    if (series)
+      for (std::size_t i = 0; i < frame_times.size(); ++i)
+        series->add(frame_times[i], frame_file(i));
+    csv.emplace(*c.csv, columns, x->template get<std::uint64_t>("csv_bytes"));
+  };
+  const uniaxial::loop_state* state_now = nullptr;
+  const uniaxial::result* result_now = nullptr;
+  auto checkpoint =
+      examples::checkpoints(c.restart, c.out.value_or(fs::path(".")), "uniaxial_compression",
+                            [&](bpcm::checkpoint_extras& x) {
+                              x.put("displacement", state_now->displacement);
+                              x.put("next_sample", state_now->next_sample);
+                              x.put("steps", result_now->steps);
+                              x.put("curve_strain", result_now->strain);
+                              x.put("curve_stress", result_now->stress);
+                              x.put("peak_stress", result_now->peak_stress);
+                              x.put("peak_strain", result_now->peak_strain);
+                              x.put("sample", sample);
+                              x.put("peak_so_far", peak_so_far);
+                              x.put("frame_times", frame_times);
+                              x.put("csv_bytes", static_cast<std::uint64_t>(csv->bytes()));
+                            });
+  auto after_step = [&](const auto& m, const uniaxial::loop_state& state,
+                        const uniaxial::result& r) {
+    state_now = &state;
+    result_now = &r;
+    checkpoint(m);
+  };
   uniaxial::model_for<D, Generation> m(c.model.seed, bpcm::local_damping(o.damping));
-  const uniaxial::result r = uniaxial::run_model<D, Generation>(o, c.model, observe, &m);
+  const uniaxial::result r =
+      uniaxial::run_model<D, Generation>(o, c.model, observe, &m, restore, after_step);
   std::printf("elements: %d %s, steps: %ld, first dt = %.4g s, last dt = %.4g s\n", r.elements,
               D == 2 ? "tri3" : "tet4", r.steps, r.dt, m.time_step());
   std::printf("replaced %zu elements by %d particles\n", m.replacements.size(),

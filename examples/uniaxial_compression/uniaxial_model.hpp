@@ -62,12 +62,34 @@ inline bpcm::brittle_mohr_coulomb::params rock_contacts(const options& o) {
   return bpcm::brittle_mohr_coulomb::from(c);
 }
 
+/// What the loop of run_model carries from step to step besides the model and the result: a
+/// restart puts it back together with the model.
+struct loop_state {
+  double displacement = 0.0;  ///< platen travel so far (m)
+  double next_sample = 0.0;   ///< axial strain of the next curve sample
+};
+
+/// The default hooks of run_model: a fresh run, nothing done between steps.
+struct no_restore {
+  template <class Model>
+  void operator()(Model&, loop_state&, result&) const {}
+};
+struct no_step_hook {
+  template <class Model>
+  void operator()(const Model&, const loop_state&, const result&) const {}
+};
+
 /// Runs the test on `model<Config>` with generation policy `Generation`; `observe(model,
 /// axial_strain, axial_stress, last)` is called at every curve sample. `r.particles` and
-/// `r.replaced` count what replacement made.
-template <int D, class Generation, class Observer>
+/// `r.replaced` count what replacement made. `restore(model, state, r)` is called once the
+/// sample and its platens are set up, before the first step (a restart replaces all three
+/// there), and `after_step(model, state, r)` after every step that does not end the run (where
+/// checkpoints are written).
+template <int D, class Generation, class Observer, class Restore = no_restore,
+          class AfterStep = no_step_hook>
 result run_model(const options& o, const model_options& mo, Observer&& observe,
-                 model_for<D, Generation>* out = nullptr) {
+                 model_for<D, Generation>* out = nullptr, Restore&& restore = Restore{},
+                 AfterStep&& after_step = AfterStep{}) {
   bpcm::require(o.dim == D, "uniaxial: options.dim is ", o.dim, " but the run is ", D, "D");
   constexpr int axis = D - 1;
   const law::params p = material(o);
@@ -111,9 +133,11 @@ result run_model(const options& o, const model_options& mo, Observer&& observe,
   r.dt = m.time_step();
   const double max_strain = o.max_strain_factor * analytic_strain;
   const double sample_every = max_strain / o.samples;
-  double next_sample = 0.0;
   const double ramp = o.height / cp;
-  double displacement = 0.0;
+  loop_state state;
+  restore(m, state, r);
+  double& next_sample = state.next_sample;
+  double& displacement = state.displacement;
   while (true) {
     const double t = m.time;
     // The platen speed for this step, from the step the model is about to take (it re-estimates
@@ -139,6 +163,7 @@ result run_model(const options& o, const model_options& mo, Observer&& observe,
       observe(m, strain, stress, last);
       if (last) break;
     }
+    after_step(m, state, r);
   }
   return r;
 }
