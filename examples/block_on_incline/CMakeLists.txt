@@ -21,4 +21,18 @@ if(BUILD_TESTING OR BPCM_BUILD_TESTS)
   set_tests_properties(example_block_on_incline_rejects_unknown PROPERTIES
     PASS_REGULAR_EXPRESSION "bpcm: block_on_incline: unknown option '--frobnicate'"
     LABELS "example")
+  # Restart, 2D and 3D: a run to T, and one to T/2 with a checkpoint there continued to T by
+  # --restart, end with the same s= line and the same CSV, byte for byte.
+  add_test(NAME example_block_on_incline_restart
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:block_on_incline>
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/restart -DT=0.5 -DHALF=0.25
+                   -DFILES=block_on_incline.csv
+                   -P ${PROJECT_SOURCE_DIR}/examples/common/restart_check.cmake)
+  add_test(NAME example_block_on_incline_3d_restart
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:block_on_incline>
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/restart_3d -DT=0.2 -DHALF=0.1
+                   -DARGS=--dim\;3 -DFILES=block_on_incline.csv
+                   -P ${PROJECT_SOURCE_DIR}/examples/common/restart_check.cmake)
+  set_tests_properties(example_block_on_incline_restart example_block_on_incline_3d_restart
+                       PROPERTIES LABELS "example")
 endif()

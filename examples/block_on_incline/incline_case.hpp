@@ -99,9 +99,32 @@ bpcm::vec<D> down_slope(double theta) {
   return d;
 }
 
+/// What the loop of run carries besides the model: a restart puts it back with the model.
+template <int D>
+struct loop_state {
+  bpcm::vec<D> start = bpcm::vec<D>::Zero();  ///< block centroid when the clock started
+  double next_sample = 0.0;                   ///< time of the next observe call (s)
+};
+
+/// The default hooks of run: a fresh run (returns false: nothing restored), nothing between steps.
+struct no_restore {
+  template <class Model, class State>
+  bool operator()(Model&, State&) const {
+    return false;
+  }
+};
+struct no_step_hook {
+  template <class Model, class State>
+  void operator()(const Model&, const State&) const {}
+};
+
 /// Runs the case; `observe(t, s)` is called every `sample_every` seconds of the run (and at t = 0).
-template <int D, class Observer>
-result run(const options& o, Observer&& observe) {
+/// `restore(model, state)` is called once the scene is built; when it returns true (a restart
+/// replaced the model and the state) the settling and the t = 0 sample are skipped.
+/// `after_step(model, state)` is called after every step (where checkpoints are written).
+template <int D, class Observer, class Restore = no_restore, class AfterStep = no_step_hook>
+result run(const options& o, Observer&& observe, Restore&& restore = Restore{},
+           AfterStep&& after_step = AfterStep{}) {
   bpcm::require(o.dim == D, "block_on_incline: options.dim is ", o.dim, " but the run is ", D, "D");
   bpcm::require(o.slope_deg > 0.0 && o.slope_deg < 90.0,
                 "block_on_incline: the slope must be in (0, 90) degrees, got ", o.slope_deg);
@@ -154,24 +177,30 @@ result run(const options& o, Observer&& observe) {
   if (o.cohesion > 0.0) m.bond_bodies(bed_body, block);
   m.set_gravity((-o.gravity * bpcm::vec<D>::Unit(D - 1)).eval());
   m.use_stable_time_step();
-  m.settle(o.settle_time);
 
-  const auto& b = m.blocks.bodies[block];
   auto centroid = [&] {
+    const auto& b = m.blocks.bodies[block];
     bpcm::vec<D> c = bpcm::vec<D>::Zero();
     for (bpcm::index n = b.first_node; n < b.first_node + b.node_count; ++n)
       c += m.blocks.nodes.x[n];
     return (c / static_cast<double>(b.node_count)).eval();
   };
-  const bpcm::vec<D> start = centroid();
+  loop_state<D> state;
+  if (!restore(m, state)) {
+    m.settle(o.settle_time);
+    state.start = centroid();
+    observe(0.0, 0.0);
+    state.next_sample = o.sample_every;
+  }
+  const bpcm::vec<D>& start = state.start;
+  double& next = state.next_sample;
   const bpcm::vec<D> down = down_slope<D>(theta);
-  observe(0.0, 0.0);
-  double next = o.sample_every;
   m.run_until(o.duration, [&](const auto& model) {
     if (model.time >= next - 1e-12) {
       observe(model.time, (centroid() - start).dot(down));
       next += o.sample_every;
     }
+    after_step(model, state);
   });
   result r;
   r.s = (centroid() - start).dot(down);

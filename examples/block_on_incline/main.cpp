@@ -3,12 +3,16 @@
 // See docs/coupling.md for the set-up, the expectation and the measured errors.
 //
 //   block_on_incline [--dim 2|3] [--slope-deg 30] [--friction-deg 20] [--cohesion 0]
-//                    [--time 1.0] [--csv FILE] [--out DIR]
+//                    [--time 1.0] [--csv FILE] [--out DIR] [--checkpoint-every SECONDS]
+//                    [--restart FILE]
 //
 // Writes the CSV t,s,s_analytic (distance slid along the slope, metres); the last line of
-// stdout is s=<distance slid along the slope at the final time, metres>.
+// stdout is s=<distance slid along the slope at the final time, metres>. --checkpoint-every
+// writes <--out or .>/block_on_incline_checkpoint_<step>.bpcm; --restart FILE continues one to
+// --time (the absolute end time), the CSV continued, with the same last line.
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -20,6 +24,7 @@
 #include "bpcm/io/csv.hpp"
 #include "cli.hpp"
 #include "incline_case.hpp"
+#include "restart.hpp"
 
 namespace {
 
@@ -29,6 +34,7 @@ struct command_line {
   incline::options run;
   std::string csv;
   std::string out;
+  examples::restart_options restart;  ///< --checkpoint-every, --restart
 };
 
 command_line parse(int argc, char** argv) {
@@ -52,6 +58,7 @@ command_line parse(int argc, char** argv) {
   });
   cli.option("--csv", [&](const std::string& v) { c.csv = v; });
   cli.option("--out", [&](const std::string& v) { c.out = v; });
+  c.restart.add_to(cli);
   cli.parse(argc, argv);
   if (c.csv.empty() && !c.out.empty()) c.csv = (fs::path(c.out) / "block_on_incline.csv").string();
   return c;
@@ -70,15 +77,44 @@ int run(const command_line& c) {
       " -> %s\n",
       p.driving, p.resistance,
       p.holds() ? "holds" : "slides (brittle bond: frictional acceleration)");
-  std::optional<bpcm::csv_writer> csv;
-  if (!c.csv.empty()) {
+  const std::vector<std::string> columns{"t", "s", "s_analytic"};
+  std::optional<bpcm::csv_writer> csv;  // a restart continues the history instead (below)
+  if (!c.csv.empty() && !c.restart.restarting()) {
     const fs::path path(c.csv);
     if (path.has_parent_path()) fs::create_directories(path.parent_path());
-    csv.emplace(path, std::vector<std::string>{"t", "s", "s_analytic"});
+    csv.emplace(path, columns);
   }
-  const incline::result r = incline::run<D>(o, [&](double t, double s) {
-    if (csv) csv->row({t, s, p.distance(t)});
-  });
+  // --restart: the model, the start centroid, the sample cursor and the CSV length come back
+  // from the checkpoint; --time stays the absolute end time.
+  auto restore = [&](auto& m, incline::loop_state<D>& state) {
+    const auto x = examples::restore(m, c.restart, "block_on_incline", o.duration);
+    if (!x) return false;
+    const std::vector<double> start = x->template get_all<double>("start");
+    bpcm::require(start.size() == D, "block_on_incline: --restart ", c.restart.restart.string(),
+                  " holds a ", start.size(), "D state, this is a ", D, "D run");
+    for (int k = 0; k < D; ++k) state.start[k] = start[k];
+    state.next_sample = x->template get<double>("next_sample");
+    if (!c.csv.empty()) csv.emplace(c.csv, columns, x->template get<std::uint64_t>("csv_bytes"));
+    return true;
+  };
+  const incline::loop_state<D>* now = nullptr;
+  auto checkpoint = examples::checkpoints(
+      c.restart, c.out.empty() ? fs::path(".") : fs::path(c.out), "block_on_incline",
+      [&](bpcm::checkpoint_extras& x) {
+        x.put("start", std::vector<double>(now->start.data(), now->start.data() + D));
+        x.put("next_sample", now->next_sample);
+        if (csv) x.put("csv_bytes", static_cast<std::uint64_t>(csv->bytes()));
+      });
+  auto after_step = [&](const auto& m, const incline::loop_state<D>& state) {
+    now = &state;
+    checkpoint(m);
+  };
+  const incline::result r = incline::run<D>(
+      o,
+      [&](double t, double s) {
+        if (csv) csv->row({t, s, p.distance(t)});
+      },
+      restore, after_step);
   const double expected = p.distance(r.time);
   std::printf("steps %lld, dt = %.4g s, %zu block contacts at the end\n", r.steps, r.dt,
               r.contacts);

@@ -4,9 +4,11 @@
 #   2. PROGRAM ARGS --time HALF --frames HALF_FRAMES --checkpoint-every HALF   (stops at T/2)
 #   3. PROGRAM ARGS --time T --frames FRAMES --restart <the checkpoint of 2>  (same --out as 2)
 # Run 3 must end with the same closing line as run 1, and report the same frame count, initial
-# and final mass, replaced elements and broken bonds: its outputs continue those of run 2.
-#   cmake -DPROGRAM=exe -DWORK=dir -DT=0.1 -DHALF=0.05 -DFRAMES=2 -DHALF_FRAMES=1
-#         [-DARGS="--no-plots;--dim;3"] -P restart_check.cmake
+# and final mass, replaced elements and broken bonds: its outputs continue those of run 2. The
+# files FILES (relative to the --out folders) must be byte for byte the same in runs 1 and 3.
+#   cmake -DPROGRAM=exe -DWORK=dir -DT=0.1 -DHALF=0.05 [-DFRAMES=2 -DHALF_FRAMES=1]
+#         [-DARGS="--no-plots;--dim;3"] [-DFILES=a.csv] -P restart_check.cmake
+# (without FRAMES no --frames is passed).
 # For an example that runs to its own end (uniaxial_compression), with -DEVERY=S instead of T:
 #   1. PROGRAM ARGS --checkpoint-every EVERY --out WORK/run  (one checkpoint on the way)
 #   2. PROGRAM ARGS --out WORK/run --restart <that checkpoint>
@@ -15,7 +17,7 @@
 if(DEFINED EVERY)
   set(required PROGRAM WORK EVERY LAST_LINES)
 else()
-  set(required PROGRAM WORK T HALF FRAMES HALF_FRAMES)
+  set(required PROGRAM WORK T HALF)
 endif()
 foreach(var IN LISTS required)
   if(NOT DEFINED ${var})
@@ -95,11 +97,17 @@ if(DEFINED EVERY)
   return()
 endif()
 
-run_example(plain --time ${T} --frames ${FRAMES} --out ${WORK}/plain)
-run_example(first_half --time ${HALF} --frames ${HALF_FRAMES} --checkpoint-every ${HALF}
+set(full_frames "")
+set(half_frames "")
+if(DEFINED FRAMES)
+  set(full_frames --frames ${FRAMES})
+  set(half_frames --frames ${HALF_FRAMES})
+endif()
+run_example(plain --time ${T} ${full_frames} --out ${WORK}/plain)
+run_example(first_half --time ${HALF} ${half_frames} --checkpoint-every ${HALF}
             --out ${WORK}/restart)
 the_checkpoint(${WORK}/restart checkpoint)
-run_example(restarted --time ${T} --frames ${FRAMES} --out ${WORK}/restart --restart ${checkpoint})
+run_example(restarted --time ${T} ${full_frames} --out ${WORK}/restart --restart ${checkpoint})
 require_restarted("${restarted_out}")
 summary("${plain_out}" plain)
 summary("${restarted_out}" restarted)
@@ -107,4 +115,12 @@ if(NOT plain STREQUAL restarted)
   message(FATAL_ERROR "restart_check: the restarted run differs from the plain run\n"
                       "plain:\n${plain}\nrestarted:\n${restarted}")
 endif()
-message(STATUS "restart_check: same ending after a restart at t = ${HALF}:\n${restarted}")
+foreach(f IN LISTS FILES)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/plain/${f}
+                          ${WORK}/restart/${f} RESULT_VARIABLE differ)
+  if(differ)
+    message(FATAL_ERROR "restart_check: ${f} of the restarted run differs from the plain run's")
+  endif()
+endforeach()
+message(STATUS "restart_check: same ending and files (${FILES}) after a restart at "
+               "t = ${HALF}:\n${restarted}")
