@@ -1,10 +1,14 @@
 // Block kernels: one Mohr–Coulomb update (plane-strain closed form and 3D eigen-solver paths)
-// and one complete block step (stress update, internal forces, gather, leap-frog) per element.
+// and one complete block step (stress update, internal forces, gather, leap-frog) per element,
+// for tri3/tet4 with the elastic and the Mohr–Coulomb law; replacement throughput.
 #include <benchmark/benchmark.h>
 
 #include "bpcm/block.hpp"
 #include "bpcm/law.hpp"
 #include "bpcm/mesh/structured.hpp"
+#include "bpcm/solve/model.hpp"
+
+#include <type_traits>
 
 namespace {
 
@@ -47,27 +51,86 @@ void BM_mohr_coulomb_update_3d(benchmark::State& s) {
 BENCHMARK(BM_mohr_coulomb_update_plane);
 BENCHMARK(BM_mohr_coulomb_update_3d);
 
-template <class E>
+bpcm::linear_elastic::params elastic_rock() {
+  return bpcm::linear_elastic::params{bpcm::elastic_moduli::from_young_poisson(30e9, 0.25)};
+}
+
+/// One complete block step (stress update, internal forces, gather, leap-frog) of a structured
+/// body of about 2n² triangles (2D) or 6n³ tetrahedra (3D) under a uniform compression rate, so
+/// that every element does real work in the law; items = element-steps.
+template <class E, class Law>
 void block_step(benchmark::State& state) {
   constexpr int D = E::dim;
   const int n = static_cast<int>(state.range(0));
-  bpcm::block_system<E, law, bpcm::local_damping> sys{bpcm::local_damping(0.5)};
-  if constexpr (D == 2) {
-    sys.add_body(bpcm::structured_rectangle({0, 0}, {0.1, 0.2}, n, 2 * n), {2500.0, paper_rock()});
+  typename Law::params params;
+  if constexpr (std::is_same_v<Law, law>) {
+    params = paper_rock();
   } else {
-    sys.add_body(bpcm::structured_box({0, 0, 0}, {0.1, 0.1, 0.2}, n, n, 2 * n),
-                 {2500.0, paper_rock()});
+    params = elastic_rock();
   }
-  // A uniform compression rate, so that every element does real work in the law.
+  bpcm::block_system<E, Law, bpcm::local_damping> sys{bpcm::local_damping(0.5)};
+  if constexpr (D == 2) {
+    sys.add_body(bpcm::structured_rectangle({0, 0}, {0.1, 0.2}, n, 2 * n), {2500.0, params});
+  } else {
+    sys.add_body(bpcm::structured_box({0, 0, 0}, {0.1, 0.1, 0.2}, n, n, 2 * n), {2500.0, params});
+  }
   for (bpcm::index i = 0; i < sys.nodes.size(); ++i)
     sys.nodes.v[i][D - 1] = -0.01 * sys.nodes.x[i][D - 1] / 0.2;
   const double dt = 0.8 * sys.critical_time_step();
   for (auto _ : state) sys.step(dt);
   state.SetItemsProcessed(state.iterations() * sys.elements.size());
   state.counters["elements"] = sys.elements.size();
+  state.counters["element_steps_per_s"] = benchmark::Counter(
+      static_cast<double>(sys.elements.size()), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(block_step<bpcm::tri3>)->Arg(10)->Arg(44);
-BENCHMARK(block_step<bpcm::tet4>)->Arg(6);
+BENCHMARK(block_step<bpcm::tri3, bpcm::linear_elastic>)->Arg(10)->Arg(44)->Arg(200);
+BENCHMARK(block_step<bpcm::tri3, law>)->Arg(10)->Arg(44)->Arg(200);
+// Few iterations in 3D: the compression would otherwise crush the fine mesh.
+BENCHMARK(block_step<bpcm::tet4, bpcm::linear_elastic>)->Arg(6)->Arg(16)->Iterations(40);
+BENCHMARK(block_step<bpcm::tet4, law>)->Arg(6)->Arg(16)->Iterations(40);
+
+struct replace_2d {
+  static constexpr int dim = 2;
+  using element = bpcm::tri3;
+  using block_law = law;
+  using contact_law = bpcm::brittle_mohr_coulomb;
+  using generation = bpcm::single_particle;
+};
+
+/// Replacement throughput: model::replace of every tenth element of a 2n² tri3 mesh (delete
+/// it, generate its particle), then the one step that completes it (free facets, the new
+/// particles' bonds and boundary contacts; a whole model step, so an upper bound on the
+/// replacement cost); items = replaced elements.
+void replacement(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  bpcm::contact_material c;
+  c.young = 1e9;
+  c.poisson = 0.25;
+  c.friction_deg = 30;
+  c.tensile = 1e6;
+  c.cohesion = 1e6;
+  long replaced = 0;
+  bpcm::index elements = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    bpcm::model<replace_2d> m;
+    m.add_block(bpcm::structured_rectangle({0, 0}, {1.0, 1.0}, n, n), {2500.0, paper_rock()}, 0);
+    m.set_contact(0, 0, bpcm::brittle_mohr_coulomb::from(c));
+    m.use_stable_time_step();
+    m.step();
+    elements = m.blocks.elements.size();
+    state.ResumeTiming();
+    for (bpcm::index e = 0; e < elements; e += 10) m.replace(e);
+    m.step();  // the deferred part: free facets, bonds and boundary contacts of the particles
+    replaced += (elements + 9) / 10;
+    benchmark::DoNotOptimize(m.particles.size());
+  }
+  state.SetItemsProcessed(replaced);
+  state.counters["mesh_elements"] = elements;
+  state.counters["elements_per_s"] =
+      benchmark::Counter(static_cast<double>(replaced), benchmark::Counter::kIsRate);
+}
+BENCHMARK(replacement)->Arg(20)->Arg(60)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -1,16 +1,21 @@
 // Full DEM step per particle (detection with a Verlet skin, contact forces, gather, leap-frog)
 // for a dense periodic packing of equal spheres (3D) or discs (2D) under gravity on a frozen
-// base, with the chute contact law (LAMMPS gran/hooke/history parameters), N = 10^3 ... 10^5.
+// base, with the chute contact law (LAMMPS gran/hooke/history parameters), N = 10^3 ... 10^6.
+// The store is sorted spatially (Morton order) at every 10th Verlet rebuild, the first one
+// included; orientations are not integrated (nothing reads them).
 // Counters: particle_steps_per_s, contacts per particle, and the bytes the driver keeps per
 // particle and per contact (the storage layout, from the element sizes).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <bpcm/detect/pocm.hpp>
 #include <bpcm/law/linear_spring_dashpot.hpp>
 #include <bpcm/solve/dem_system.hpp>
 #include <bpcm/solve/parallel.hpp>
 #include <cmath>
 #include <random>
+
+#include <malloc.h>
 
 namespace {
 using namespace bpcm;
@@ -47,35 +52,52 @@ void fill(chute_system<D>& sys, long n) {
   sys.gravity[0] = 0.43837115;
   sys.gravity[D - 1] = -0.89879405;
   sys.skin = verlet_skin<D>(0.1);
+  sys.integrate_orientation = false;
+  sys.sort_every = 10;
   sys.set_time_step(1e-4, true);
   for (int s = 0; s < 20; ++s) sys.step();
 }
 
+/// Heap bytes in use (glibc), to measure what the driver really keeps.
+double heap_in_use() {
+#if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 33))
+  return static_cast<double>(mallinfo2().uordblks);
+#else
+  return 0.0;
+#endif
+}
+
 template <int D>
 void dem_step(benchmark::State& state) {
+  const double heap0 = heap_in_use();
   chute_system<D> sys;
   fill<D>(sys, state.range(0));
+  const double heap = heap_in_use() - heap0;
   for (auto _ : state) sys.step();
   const double n = static_cast<double>(sys.particles.size());
   const double contacts = static_cast<double>(sys.contacts().size());
+  const double candidates = static_cast<double>(sys.candidate_count());
   state.counters["particles"] = n;
   state.counters["threads"] = parallel_threads();
   state.counters["particle_steps_per_s"] =
       benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["contacts_per_particle"] = contacts / n;
-  // Per particle: the store (x, v, q, w, r, m, I, f, torque, material, fixed), the skin's
-  // reference position, the gather offsets; per contact: the contact record, its force and two
-  // torque slots, two gather entries, the history (keys and states, current and next), the key
-  // list handed to the merge.
+  state.counters["candidates_per_particle"] = candidates / n;
+  // Layout (element sizes). Per particle: the store (x, v, q, w, r, m, I, f, torque, material,
+  // fixed), the skin's reference position, the positions of the last contact evaluation, the
+  // CSR offset. Per candidate pair: the two indices, the image code, the in-contact flag, the
+  // reduced mass, the state, the force record, two torque slots, two CSR entries.
   using st = typename linear_spring_dashpot::template state<D>;
-  const double per_particle = 4 * sizeof(vec<D>) + sizeof(rotation<D>) + 2 * sizeof(angular<D>) +
-                              3 * sizeof(double) + sizeof(int) + 1 + sizeof(vec<D>) +
-                              sizeof(bpcm::index);
-  const double per_contact = sizeof(active_contact<D>) + sizeof(contact_force<D>) +
-                             2 * sizeof(angular<D>) + 2 * sizeof(bpcm::index) +
-                             2 * (sizeof(contact_key) + sizeof(st)) + sizeof(contact_key);
+  const double per_particle = 5 * sizeof(vec<D>) + sizeof(rotation<D>) + 2 * sizeof(angular<D>) +
+                              3 * sizeof(double) + sizeof(int) + 1 + sizeof(bpcm::index);
+  const double per_candidate = 2 * sizeof(bpcm::index) + 2 + sizeof(double) + sizeof(st) +
+                               sizeof(contact_force<D>) + 2 * sizeof(angular<D>) +
+                               2 * sizeof(bpcm::index);
   state.counters["bytes_per_particle"] = per_particle;
-  state.counters["bytes_per_contact"] = per_contact;
+  state.counters["bytes_per_candidate"] = per_candidate;
+  state.counters["bytes_per_contact"] = per_candidate * candidates / std::max(contacts, 1.0);
+  // Measured: all heap the driver holds (buffers included), per particle.
+  state.counters["heap_bytes_per_particle"] = heap / n;
 }
 }  // namespace
 
@@ -83,12 +105,14 @@ BENCHMARK(dem_step<2>)
     ->Arg(1000)
     ->Arg(10000)
     ->Arg(100000)
+    ->Arg(1000000)
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(40);
+    ->Iterations(20);
 BENCHMARK(dem_step<3>)
     ->Arg(1000)
     ->Arg(10000)
     ->Arg(100000)
+    ->Arg(1000000)
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(20);
+    ->Iterations(10);
 BENCHMARK_MAIN();

@@ -9,7 +9,11 @@
 #
 # Environment: BPCM_BUILD_DIR (a configured Release build to reuse; default build/peers),
 # WORK (scratch folder, default /tmp/bpcm_peers; settled data files found there are reused),
-# SIZES, STEPS. The last line: ratio_1core=<x> ratio_2core=<y> ke_rel_diff=<z> (first size).
+# SIZES, STEPS, BPCM_ARGS (extra options of bpcm_chute, e.g. "--sort 10"). bpcm's OpenMP threads
+# sleep while they wait (OMP_WAIT_POLICY=passive unless set): on a machine shared with other
+# work, spinning threads take the cores from each other at every loop's barrier (2 threads ran
+# 4x slower than 1 that way under a load of 3). The last line:
+# ratio_1core=<x> ratio_2core=<y> ke_rel_diff=<z> (first size).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 repo="$(cd "$here/../.." && pwd)"
@@ -59,8 +63,12 @@ for tag in $sizes; do
     -log "lammps2_${tag}.log" -screen none >/dev/null
   liggghts -in in.liggghts_bench -var tag "$tag" -var nrun "$steps" -log "liggghts_${tag}.log" \
     -screen none >/dev/null
-  OMP_NUM_THREADS=1 "$chute" --data "settled_${tag}.data" --steps "$steps" >"bpcm1_${tag}.log"
-  OMP_NUM_THREADS=2 "$chute" --data "settled_${tag}.data" --steps "$steps" >"bpcm2_${tag}.log"
+  # shellcheck disable=SC2086
+  OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}" OMP_NUM_THREADS=1 \
+    "$chute" --data "settled_${tag}.data" --steps "$steps" ${BPCM_ARGS:-} >"bpcm1_${tag}.log"
+  # shellcheck disable=SC2086
+  OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}" OMP_NUM_THREADS=2 \
+    "$chute" --data "settled_${tag}.data" --steps "$steps" ${BPCM_ARGS:-} >"bpcm2_${tag}.log"
 
   l1=$(rate "$n" "$steps" "$(loop_time "lammps1_${tag}.log")")
   l2=$(rate "$n" "$steps" "$(loop_time "lammps2_${tag}.log")")

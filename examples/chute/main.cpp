@@ -11,6 +11,7 @@
 /// two half steps around it, so one extra (untimed) step gives it.
 ///
 /// Usage: bpcm_chute --data FILE [--steps 1000] [--dim 3] [--skin 0.1] [--sort N] [--shuffle SEED]
+///        [--orientation]
 /// Threads: OMP_NUM_THREADS. Last line: particles=<N> steps=<S> seconds=<t>
 /// particle_steps_per_s=<r> threads=<T> ke=<KE per particle>
 
@@ -40,8 +41,9 @@ struct options {
   long steps = 1000;
   int dim = 3;
   double skin = 0.1;
-  long sort_every = 0;   ///< spatial sort every N Verlet rebuilds (0: never)
-  unsigned shuffle = 0;  ///< nonzero: load the particles in a random order (this seed)
+  long sort_every = 0;       ///< spatial sort every N Verlet rebuilds (0: never)
+  bool orientation = false;  ///< integrate the quaternions too (nothing reads them here)
+  unsigned shuffle = 0;      ///< nonzero: load the particles in a random order (this seed)
 };
 
 options parse(int argc, char** argv) {
@@ -60,6 +62,8 @@ options parse(int argc, char** argv) {
       o.dim = std::stoi(value());
     } else if (a == "--skin") {
       o.skin = std::stod(value());
+    } else if (a == "--orientation") {
+      o.orientation = true;
     } else if (a == "--sort") {
       o.sort_every = std::stol(value());
     } else if (a == "--shuffle") {
@@ -107,8 +111,8 @@ int run(const options& o) {
   sys.gravity[0] = std::sin(tilt);
   sys.gravity[D - 1] = -std::cos(tilt);
   sys.skin = verlet_skin<D>(o.skin);
-  sys.integrate_orientation = false;
-  sys.sort_every = o.sort_every;  // LAMMPS's sphere style has no orientation either
+  sys.integrate_orientation = o.orientation;  // LAMMPS sphere style: no orientation
+  sys.sort_every = o.sort_every;
   sys.set_time_step(1.0e-4, true);
 
   const auto t0 = std::chrono::steady_clock::now();

@@ -607,6 +607,16 @@ class dem_system {
     if (sort_every > 0 && rebuilds_ % sort_every == 0) sort_particles();
     find_candidates();
     image_.build(box);
+    // The broad phase hands box overlaps; keep the pairs whose spheres are within the margin
+    // (the Verlet criterion itself). In a dense packing this drops the diagonal neighbours,
+    // about half of the boxes, which every step would otherwise test.
+    {
+      const double margin = skin.margin(contact_tolerance);
+      std::erase_if(pair_candidates_, [&](const periodic_pair<D>& pc) {
+        const double reach = particles.r[pc.a] + particles.r[pc.b] + margin;
+        return (particles.x[pc.b] + pc.shift - particles.x[pc.a]).squaredNorm() > reach * reach;
+      });
+    }
     pair_contact_list<D, state>& next = spare_;
     next.clear_topology();
     // Intact bonds stay candidates at any distance (the bond holds them until it breaks).
