@@ -49,7 +49,7 @@ void run(const landslide::options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
+  return examples::guarded_main([&] {
     const landslide::options o = landslide::parse("bedding_slope", argc, argv, true);
     if (o.dim == 3) {
       bpcm::require(o.scale == "small", "bedding_slope: --dim 3 has only the small scale, got '",
@@ -59,9 +59,5 @@ int main(int argc, char** argv) {
       run<2>(o);
     }
     return 0;
-  } catch (const std::exception& e) {
-    std::fflush(stdout);
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  }
+  });
 }

@@ -131,11 +131,8 @@ int run(const command_line& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
+  return examples::guarded_main([&] {
     const command_line c = parse(argc, argv);
     return c.run.dim == 2 ? run<2>(c) : run<3>(c);
-  } catch (const bpcm::error& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  }
+  });
 }

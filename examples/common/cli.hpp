@@ -9,7 +9,9 @@
 // Parsing runs once at start-up; the handlers are std::function for that reason only.
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <functional>
 #include <initializer_list>
 #include <iostream>
@@ -118,5 +120,18 @@ class command_line {
   std::string usage_;
   std::vector<entry> entries_;
 };
+
+/// The body of an example's main: runs `body()` (which returns the exit status) and turns an
+/// error into its message on stderr and exit status 2, after what stdout already holds.
+template <class Body>
+int guarded_main(Body&& body) {
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    std::fflush(stdout);
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+}
 
 }  // namespace examples

@@ -57,6 +57,17 @@ function(the_checkpoint folder result)
   set(${result} ${checkpoints} PARENT_SCOPE)
 endfunction()
 
+# The files FILES must be the same, byte for byte, under `plain_dir` and `restart_dir`.
+function(require_same_files plain_dir restart_dir)
+  foreach(f IN LISTS FILES)
+    execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${plain_dir}/${f} ${restart_dir}/${f}
+                    RESULT_VARIABLE differ)
+    if(differ)
+      message(FATAL_ERROR "restart_check: ${f} of the restarted run differs from the plain run's")
+    endif()
+  endforeach()
+endfunction()
+
 function(require_restarted text)
   if(NOT text MATCHES "restarted from ")
     message(FATAL_ERROR "restart_check: the restarted run does not say it restarted:\n${text}")
@@ -85,13 +96,7 @@ if(DEFINED EVERY)
     message(FATAL_ERROR "restart_check: the restarted run ends differently\n"
                         "plain:\n${plain}\nrestarted:\n${restarted}")
   endif()
-  foreach(f IN LISTS FILES)
-    execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/plain_files/${f}
-                            ${WORK}/run/${f} RESULT_VARIABLE differ)
-    if(differ)
-      message(FATAL_ERROR "restart_check: ${f} of the restarted run differs from the plain run's")
-    endif()
-  endforeach()
+  require_same_files(${WORK}/plain_files ${WORK}/run)
   message(STATUS "restart_check: same ending and files (${FILES}) after a restart from "
                  "${checkpoint}:\n${restarted}")
   return()
@@ -115,12 +120,6 @@ if(NOT plain STREQUAL restarted)
   message(FATAL_ERROR "restart_check: the restarted run differs from the plain run\n"
                       "plain:\n${plain}\nrestarted:\n${restarted}")
 endif()
-foreach(f IN LISTS FILES)
-  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/plain/${f}
-                          ${WORK}/restart/${f} RESULT_VARIABLE differ)
-  if(differ)
-    message(FATAL_ERROR "restart_check: ${f} of the restarted run differs from the plain run's")
-  endif()
-endforeach()
+require_same_files(${WORK}/plain ${WORK}/restart)
 message(STATUS "restart_check: same ending and files (${FILES}) after a restart at "
                "t = ${HALF}:\n${restarted}")

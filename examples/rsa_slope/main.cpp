@@ -15,7 +15,7 @@
 #include "rsa_scene.hpp"
 
 int main(int argc, char** argv) {
-  try {
+  return examples::guarded_main([&] {
     const landslide::options o = landslide::parse("rsa_slope", argc, argv, false);
     const bool paper = o.scale == "paper";
     const rsa::geometry g = paper ? rsa::paper() : rsa::small();
@@ -44,9 +44,5 @@ int main(int argc, char** argv) {
     landslide::run(m, "rsa_slope", o, t_end, t_end / 200.0, s.monitors, resumed);
     landslide::print_last_line(m, s.first_free_node, static_cast<long long>(s.rock_bodies.size()));
     return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    std::fflush(stdout);
-    return 2;
-  }
+  });
 }
