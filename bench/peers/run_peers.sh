@@ -31,7 +31,7 @@ if ! command -v lmp >/dev/null || ! command -v liggghts >/dev/null || ! command 
 fi
 
 # 2. bpcm's runner.
-build="${BPCM_BUILD_DIR:-$repo/build/peers}"
+build="$(realpath -m "${BPCM_BUILD_DIR:-$repo/build/peers}")"  # absolute: the runs cd to $work
 if [ ! -f "$build/CMakeCache.txt" ]; then
   cmake -S "$repo" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
 fi

@@ -7,12 +7,18 @@
 /// policy and the leap-frog integrator (solve/particle_integrator.hpp) — all resolved at compile
 /// time. One step:
 ///
-///   1. detect at x^n: broad-phase candidates (rebuilt when the Verlet skin says so), particle
-///      pairs and particle–block contacts (one per particle and block cell), plus every intact
-///      bond; merge the contact history;
-///   2. forces: gravity, then per contact the kinematics at the contact point with the
-///      half-step velocities v^{n−½}, ω^{n−½} (Eq. 15), the law, and the force on both bodies;
+///   1. when the Verlet skin says so: (optionally sort the store spatially,) broad phase, and the
+///      candidate pair list (solve/pair_contact_list.hpp) rebuilt with the contact states moved
+///      onto it by key; intact bonds stay candidates at any distance. Particle–block contacts
+///      (one per particle and block cell) are found at x^n with their history;
+///   2. forces: gravity, then per candidate pair the narrow phase at x^n and, in contact, the
+///      kinematics at the contact point with the half-step velocities v^{n−½}, ω^{n−½}
+///      (Eq. 15), the law and the force on both bodies; then the particle–block contacts;
 ///   3. integrate particles (damping per DOF), move the prescribed block nodes.
+///
+/// Between rebuilds a step touches no keyed structure: a candidate that leaves contact restarts
+/// its state fresh, as a vanished contact does. contacts(), contact_forces() and history()
+/// collect the contacts of the last step on demand.
 ///
 /// Block nodes here are all prescribed (rigid boundaries moving at a given velocity); the
 /// reaction forces the particles exert are accumulated in block_nodes.f for output.
@@ -22,8 +28,9 @@
 /// (freeze(), LAMMPS `fix freeze`) never move but keep their velocities, which enter the contact
 /// dashpots; pairs of two frozen particles are not detected (LAMMPS `neigh_modify exclude`).
 ///
-/// Threads: per-contact forces are written into one slot per contact, then every particle
-/// gathers its contacts in ascending contact order, so forces (and the whole run) are
+/// Threads: per-pair forces and torques are written into one slot per candidate, then every
+/// particle gathers its pairs in ascending candidate order; one thread adds them to both
+/// particles in the same (ascending) order as it goes. Forces, and the whole run, are therefore
 /// bit-identical for any number of threads (solve/parallel.hpp).
 
 #include <algorithm>
