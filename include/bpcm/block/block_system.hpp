@@ -138,44 +138,22 @@ class block_system {
     element_forces_.resize(static_cast<std::size_t>(count));
     current_volume_.resize(static_cast<std::size_t>(count));
     BPCM_BLOCK_PARALLEL_FOR(count)
-    for (index e = 0; e < count; ++e) {
-      if (!elements.alive[e]) {
-        element_forces_[e].setZero();
-        current_volume_[e] = 1.0;
-        continue;
-      }
-      typename E::coordinates x;
-      std::array<vec<D>, E::nodes> v;
-      for (int k = 0; k < E::nodes; ++k) {
-        x[k] = nodes.x[elements.nodes[e][k]];
-        v[k] = nodes.v[elements.nodes[e][k]];
-      }
-      const double volume = E::signed_measure(x);
-      current_volume_[e] = volume;
-      if (!(volume > 0.0)) {  // reported after the loop: no throwing inside a parallel region
-        element_forces_[e].setZero();
-        continue;
-      }
-      const shape_gradient_matrix<E> g = E::shape_gradients(x);
-      const mat<D> l = velocity_gradient<E>(g, v);
-      voigt& stress = elements.stress[e];
-      jaumann_rotate<D>(stress, l, dt);
-      L::update(material_of(e).law, elements.state[e], stress, strain_increment<D>(l, dt));
-      element_forces_[e] = internal_forces<E>(g, volume, stress);
-    }
+    for (index e = 0; e < count; ++e) element_step(e, dt);
     for (index e = 0; e < count; ++e)
       if (!(current_volume_[e] > 0.0))
         fail(E::name, " element ", e, " of body ", elements.body[e],
              " turned inside out during the step (signed ", measure_name(), " ", current_volume_[e],
              ")");
+    // The element forces are one contiguous array of D-vectors, (element, local node) slot s at
+    // s·D, so the gather reads them by offset instead of dividing each slot by the node count.
+    static_assert(sizeof(nodal_forces<E>) == sizeof(double) * D * E::nodes);
+    const double* forces = element_forces_.empty() ? nullptr : element_forces_.front().data();
     const index n = nodes.size();
     BPCM_BLOCK_PARALLEL_FOR(n)
     for (index i = 0; i < n; ++i) {
       vec<D> f = vec<D>::Zero();
-      for (index k = incidence_offset_[i]; k < incidence_offset_[i + 1]; ++k) {
-        const index slot = incidence_[k];
-        f += element_forces_[slot / E::nodes].col(slot % E::nodes);
-      }
+      for (index k = incidence_offset_[i]; k < incidence_offset_[i + 1]; ++k)
+        f += Eigen::Map<const vec<D>>(forces + incidence_[k] * D);
       nodes.f[i] += f;
     }
   }
@@ -203,6 +181,39 @@ class block_system {
 
  private:
   static constexpr const char* measure_name() { return D == 2 ? "area" : "volume"; }
+
+  /// Stage 1 of the step for one element (see the file comment). Flattened, so that the
+  /// kinematics, the law and the force kernels are inlined and the stress stays in registers:
+  /// called through them the element went through the stack at every stage, and the reloads of
+  /// just-stored values cost more than the arithmetic.
+  [[gnu::flatten]] void element_step(index e, double dt) {
+    if (!elements.alive[e]) {
+      element_forces_[e].setZero();
+      current_volume_[e] = 1.0;
+      return;
+    }
+    typename E::coordinates x;
+    std::array<vec<D>, E::nodes> v;
+    for (int k = 0; k < E::nodes; ++k) {
+      x[k] = nodes.x[elements.nodes[e][k]];
+      v[k] = nodes.v[elements.nodes[e][k]];
+    }
+    const double volume = E::signed_measure(x);
+    current_volume_[e] = volume;
+    if (!(volume > 0.0)) {  // reported after the loop: no throwing inside a parallel region
+      element_forces_[e].setZero();
+      return;
+    }
+    const shape_gradient_matrix<E> g = E::shape_gradients(x);
+    const mat<D> l = velocity_gradient<E>(g, v);
+    // The stress is worked on in a local value, read from the store by the rotation and stored
+    // once: a copy of the stored vector followed by reads of its components straddled the
+    // copy's two stores, which the processor cannot forward (a stall per element).
+    voigt stress = jaumann_rotated<D>(elements.stress[e], l, dt);
+    L::update(material_of(e).law, elements.state[e], stress, strain_increment<D>(l, dt));
+    elements.stress[e] = stress;
+    element_forces_[e] = internal_forces<E>(g, volume, stress);
+  }
 
   /// Node → (element, local node) incidence in ascending element order, so that the gather sums
   /// in the same order on any number of threads.

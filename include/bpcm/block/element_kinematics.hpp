@@ -29,21 +29,69 @@ mat<E::dim> velocity_gradient(const shape_gradient_matrix<E>& g,
 }
 
 /// Strain increment Δε = sym(L)Δt in Voigt-6 with engineering shear; in plane strain the
-/// out-of-plane components are zero.
+/// out-of-plane components are zero. Written component by component (no 3×3 embedding): the
+/// element step calls it once per element and step, and the result is the same to the last bit
+/// as ½(L + Lᵀ)Δt with the shears doubled, because scaling by ½ and 2 is exact.
 template <int D>
 voigt strain_increment(const mat<D>& l, double dt) {
-  const mat<D> d = 0.5 * (l + l.transpose()) * dt;
-  return strain_voigt(embed3<D>(d));
+  voigt de;
+  de[voigt_slot::xx] = l(0, 0) * dt;
+  de[voigt_slot::yy] = l(1, 1) * dt;
+  de[voigt_slot::xy] = (l(0, 1) + l(1, 0)) * dt;
+  if constexpr (D == 3) {
+    de[voigt_slot::zz] = l(2, 2) * dt;
+    de[voigt_slot::yz] = (l(1, 2) + l(2, 1)) * dt;
+    de[voigt_slot::zx] = (l(2, 0) + l(0, 2)) * dt;
+  } else {
+    de[voigt_slot::zz] = 0.0;
+    de[voigt_slot::yz] = 0.0;
+    de[voigt_slot::zx] = 0.0;
+  }
+  return de;
 }
 
 /// Jaumann rotation of the old stress for large rotations (THEORY.md §1.7 step 1):
-/// σ ← σ + (Wσ − σW)Δt with W = skew(L). In 2D only the in-plane spin acts, so σzz is unchanged.
+/// σ ← σ + (Wσ − σW)Δt with W = skew(L). Because σ is symmetric and W antisymmetric,
+/// σW = −(Wσ)ᵀ, so the increment is M + Mᵀ with M = Wσ: one product instead of two, and no
+/// 3×3 tensors. In 2D only the in-plane spin ω = W_xy acts: σzz is unchanged and the
+/// out-of-plane shears (zero in plane strain) turn with ω. No branch on a zero spin: the
+/// increment is then exactly zero.
+template <int D>
+voigt jaumann_rotated(const voigt& old, const mat<D>& l, double dt) {
+  using namespace voigt_slot;
+  const double sxx = old[xx], syy = old[yy], szz = old[zz];
+  const double syz = old[yz], szx = old[zx], sxy = old[xy];
+  voigt stress;
+  const double a = 0.5 * (l(0, 1) - l(1, 0));  // W_xy
+  if constexpr (D == 2) {
+    stress[xx] = sxx + 2.0 * a * sxy * dt;
+    stress[yy] = syy - 2.0 * a * sxy * dt;
+    stress[zz] = szz;
+    stress[xy] = sxy + a * (syy - sxx) * dt;
+    stress[zx] = szx + a * syz * dt;
+    stress[yz] = syz - a * szx * dt;
+  } else {
+    const double b = 0.5 * (l(1, 2) - l(2, 1));  // W_yz
+    const double c = 0.5 * (l(2, 0) - l(0, 2));  // W_zx
+    // W = [[0, a, −c], [−a, 0, b], [c, −b, 0]], M = Wσ; only the entries M + Mᵀ needs.
+    const double m00 = a * sxy - c * szx, m11 = -a * sxy + b * syz, m22 = c * szx - b * syz;
+    const double m01 = a * syy - c * syz, m10 = -a * sxx + b * szx;
+    const double m12 = -a * szx + b * szz, m21 = c * sxy - b * syy;
+    const double m20 = c * sxx - b * sxy, m02 = a * syz - c * szz;
+    stress[xx] = sxx + 2.0 * m00 * dt;
+    stress[yy] = syy + 2.0 * m11 * dt;
+    stress[zz] = szz + 2.0 * m22 * dt;
+    stress[xy] = sxy + (m01 + m10) * dt;
+    stress[yz] = syz + (m12 + m21) * dt;
+    stress[zx] = szx + (m20 + m02) * dt;
+  }
+  return stress;
+}
+
+/// In-place form of jaumann_rotated.
 template <int D>
 void jaumann_rotate(voigt& stress, const mat<D>& l, double dt) {
-  const Eigen::Matrix3d w = embed3<D>(0.5 * (l - l.transpose()));
-  if (w.isZero(0.0)) return;
-  const Eigen::Matrix3d s = stress_tensor(stress);
-  stress = stress_voigt(s + (w * s - s * w) * dt);
+  stress = jaumann_rotated<D>(stress, l, dt);
 }
 
 /// The strain–displacement matrix B (Voigt-6 rows [xx, yy, zz, yz, zx, xy], engineering shear;
@@ -75,9 +123,25 @@ Eigen::Matrix<double, 6, E::dim * E::nodes> b_matrix(const shape_gradient_matrix
 template <element E>
 nodal_forces<E> internal_forces(const shape_gradient_matrix<E>& g, double volume,
                                 const voigt& stress) {
-  const Eigen::Matrix3d s = stress_tensor(stress);
-  const mat<E::dim> s_d = s.template topLeftCorner<E::dim, E::dim>();
-  return -volume * s_d * g;
+  using namespace voigt_slot;
+  mat<E::dim> s_d;  // the in-plane (2D) or full (3D) stress tensor, without a 3×3 detour
+  if constexpr (E::dim == 2) {
+    s_d << stress[xx], stress[xy], stress[xy], stress[yy];
+  } else {
+    s_d << stress[xx], stress[xy], stress[zx], stress[xy], stress[yy], stress[yz], stress[zx],
+        stress[yz], stress[zz];
+  }
+  // Spelled out as f_ai = Σ_b (−V σ_ab) ∂N_i/∂x_b: the product of an expression with a fixed
+  // small matrix is otherwise left as an out-of-line call in the element loop.
+  const mat<E::dim> s_v = -volume * s_d;
+  nodal_forces<E> f;
+  for (int i = 0; i < E::nodes; ++i)
+    for (int a = 0; a < E::dim; ++a) {
+      double sum = s_v(a, 0) * g(0, i);
+      for (int b = 1; b < E::dim; ++b) sum += s_v(a, b) * g(b, i);
+      f(a, i) = sum;
+    }
+  return f;
 }
 
 /// Smallest altitude of the simplex: the altitude from node i is 1/|∇N_i| (2A/L_i for a
