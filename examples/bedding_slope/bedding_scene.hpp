@@ -146,9 +146,6 @@ scene build(model<D>& m, const geometry& g) {
   m.set_contact(rock, bed, bpcm::brittle_mohr_coulomb::particle_block(rock_c, interface_c));
   m.set_contact(bed, bed, bpcm::brittle_mohr_coulomb::from(interface_c));
   m.generation_params.count = g.particles_per_block;
-  // Generated particles stay wholly inside their element: a particle reaching into a live
-  // neighbour would start with an unbonded overlap and be kicked out by it.
-  m.generation_params.inside = 1.0;
   vec<D> gravity = vec<D>::Zero();
   gravity[1] = -9.81;
   m.set_gravity(gravity);

@@ -22,10 +22,9 @@ void run(const landslide::options& o) {
   const bool paper = o.scale == "paper";
   const bedding::geometry g =
       D == 3 ? bedding::small_3d() : (paper ? bedding::paper() : bedding::small());
-  // The paper's slide lasts tens of seconds; the small cases run a shortened 8 s (2D) and 1.5 s
-  // (3D: the intact slide; past ≈ 1.8 s the 3D break-up gains energy,
-  // docs/examples/bedding_slope.md).
-  const double t_end = o.time.value_or(paper ? 60.0 : (D == 3 ? 1.5 : 8.0));
+  // The paper's slide lasts tens of seconds; the small cases run a shortened 8 s (2D) and 3 s
+  // (3D: the intact slide, then the first blocks break; docs/examples/bedding_slope.md).
+  const double t_end = o.time.value_or(paper ? 60.0 : (D == 3 ? 3.0 : 8.0));
   bedding::model<D> m(g.seed);
   const bedding::scene s = bedding::build<D>(m, g);
   const auto& body = m.blocks.bodies[s.body];
