@@ -60,17 +60,20 @@ struct linear_spring_dashpot {
     s.shear -= s.shear.dot(n) * n;
     s.shear += vt * k.dt;
     vec<D> ft = -(p.kt * s.shear + m * p.gamma_t * vt);
+    // Coulomb limit without branches: whether a contact slides is close to random from one
+    // contact to the next, so a branch here is mispredicted often; both outcomes are computed
+    // and selected. Sliding with a shear spring rescales ξ so that spring and dashpot give
+    // exactly the limited force (as LAMMPS); sliding without one (ξ = 0 or kt = 0) drops F_t.
     const double limit = p.mu * std::abs(fn);
     const double ft_mag = ft.norm();
-    if (ft_mag > limit) {
-      if (s.shear.squaredNorm() > 0.0 && p.kt > 0.0) {
-        const vec<D> damp = m * p.gamma_t * vt / p.kt;
-        s.shear = (limit / ft_mag) * (s.shear + damp) - damp;
-        ft *= limit / ft_mag;
-      } else {
-        ft.setZero();
-      }
-    }
+    const bool slides = ft_mag > limit;
+    const bool rescale = slides & (s.shear.squaredNorm() > 0.0) & (p.kt > 0.0);
+    const double ratio = limit / (slides ? ft_mag : 1.0);  // ft_mag > limit ≥ 0 when sliding
+    const double ft_scale = slides ? (rescale ? ratio : 0.0) : 1.0;
+    const vec<D> damp = m * p.gamma_t * vt / (p.kt > 0.0 ? p.kt : 1.0);
+    const vec<D> shear_limited = ratio * (s.shear + damp) - damp;
+    for (int a = 0; a < D; ++a) s.shear[a] = rescale ? shear_limited[a] : s.shear[a];
+    ft *= ft_scale;
     contact_force<D> out;
     out.normal = fn;
     out.force = fn * n + ft;
