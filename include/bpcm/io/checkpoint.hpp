@@ -50,7 +50,8 @@
 
 namespace bpcm {
 
-inline constexpr std::uint32_t checkpoint_version = 2;  // 2: the extras section
+// 2: the extras section; 3: replacement records carry their preload energy.
+inline constexpr std::uint32_t checkpoint_version = 3;
 inline constexpr std::size_t checkpoint_header_size = 32;
 
 namespace detail {

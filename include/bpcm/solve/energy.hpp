@@ -21,17 +21,40 @@
 ///   damping      the force the damping policy removed, damp(F, v) − F;
 ///   supports     the work of the reactions that hold prescribed velocity components.
 ///
-/// The balance residual is ΔK + ΔU + ΔP − W_contacts − W_damping − W_supports: zero for elastic
-/// blocks (the strain energy is measured from the stresses, independently of the internal
-/// work). −W_contacts is what the contacts took: spring energy stored at the moment plus what
-/// friction, bond breaking and dashpots dissipated. `block_dissipation` = −W_internal − ΔU is
-/// the plastic work of the blocks (zero for elastic blocks up to the incremental update's
-/// error). Replacement of elements by particles releases strain energy that this budget does not
-/// book: runs with replacement show it as a jump in the residual.
+/// Replacement (paper §3.3) changes the measured terms without any force doing work: the
+/// element's strain energy V ½ σ:C⁻¹:σ leaves the blocks (`replaced_strain`), its mass leaves
+/// its nodes with their kinetic and potential energy and reappears in the particles with the
+/// Eq. 29 velocities at the particles' centres (`replacement_kinetic`, `replacement_potential`:
+/// nonzero where the generation policy does not keep the element's kinetic energy or mass
+/// centre). The budget measures the state terms of the step
+/// twice, as they were before the step's replacements (the nodal masses, live elements and
+/// particles of the previous call) and after, and books the difference as `replacement` (the
+/// change of K + U + P by replacement, negative when energy is released). The work of a step
+/// with replacements is taken with the forces that acted in it: the replaced elements' internal
+/// forces, the nodal masses and supports before the replacement, the old particles only. The
+/// Eq. 30 preload of the new particles' first contacts stores spring energy F²/2k without work
+/// (model::replacement_record::preload_energy): `preload` sums it; the contacts give it back as
+/// work later.
+///
+/// The midpoint potential pairs exactly with the gravity work only at a constant step; the shift
+/// it takes when Δt changes, ½ Σ m g·v^{n−½} (Δt_new − Δt_old), is booked as `step_change`
+/// (replacement re-estimates the stable step, which small particles can cut by a factor 7).
+///
+/// The balance residual is ΔK + ΔU + ΔP − W_contacts − W_damping − W_supports − replacement −
+/// step_change: zero for elastic blocks (the strain energy is measured from the stresses,
+/// independently of the internal work). −W_contacts + preload is what the contacts took: spring
+/// energy stored at the moment plus what friction, bond breaking and dashpots dissipated.
+/// `block_dissipation` = −W_internal − (ΔU + replaced_strain) is the plastic work of the blocks
+/// (zero for elastic blocks up to the incremental update's error); with plastic blocks the residual
+/// is −block_dissipation, as the internal work is not measured independently of ΔU, so the closure
+/// to judge is residual + block_dissipation, and the energy accounted for, K + U + P − W_contacts +
+/// preload − W_damping + block_dissipation (`accounted()`), must not exceed the initial K + U + P
+/// plus the supports' work: replacement releases energy, it does not make it.
 
 #include <array>
 #include <cmath>
 #include <concepts>
+#include <cstdint>
 #include <ostream>
 #include <vector>
 
@@ -79,19 +102,32 @@ struct energy_row {
   long long step = 0;
   double kinetic_translation = 0.0, kinetic_rotation = 0.0, strain = 0.0, potential = 0.0;
   double work_internal = 0.0, work_contacts = 0.0, work_damping = 0.0, work_supports = 0.0;
-  double block_dissipation = 0.0;  ///< −W_internal − ΔU
-  double residual = 0.0;           ///< ΔK + ΔU + ΔP − W_contacts − W_damping − W_supports
+  double block_dissipation = 0.0;  ///< −W_internal − (ΔU + replaced_strain)
+  double residual = 0.0;  ///< ΔK + ΔU + ΔP − W_contacts − W_damping − W_supports − replacement
+  double replaced_strain = 0.0;        ///< strain energy of the replaced elements when replaced
+  double replacement = 0.0;            ///< change of K + U + P by replacements
+  double replacement_kinetic = 0.0;    ///< the part of `replacement` that is K
+  double replacement_potential = 0.0;  ///< the part of `replacement` that is P
+  double preload = 0.0;                ///< spring energy the Eq. 30 preload put into contacts
+  double step_change = 0.0;            ///< shift of the midpoint potential at changes of Δt
 
   double mechanical() const { return kinetic_translation + kinetic_rotation + strain + potential; }
+  /// K + U + P plus what contacts, damping and block plasticity took (supports' work aside).
+  double accounted() const {
+    return mechanical() - work_contacts + preload - work_damping + block_dissipation - step_change;
+  }
   static void header(std::ostream& out) {
     out << "time,step,kinetic_translation,kinetic_rotation,strain,potential,work_internal,"
-           "work_contacts,work_damping,work_supports,block_dissipation,residual\n";
+           "work_contacts,work_damping,work_supports,block_dissipation,residual,"
+           "replaced_strain,replacement,replacement_kinetic,replacement_potential,preload,step_"
+           "change\n";
   }
   void write(std::ostream& out) const {
     out << time << ',' << step << ',' << kinetic_translation << ',' << kinetic_rotation << ','
         << strain << ',' << potential << ',' << work_internal << ',' << work_contacts << ','
         << work_damping << ',' << work_supports << ',' << block_dissipation << ',' << residual
-        << '\n';
+        << ',' << replaced_strain << ',' << replacement << ',' << replacement_kinetic << ','
+        << replacement_potential << ',' << preload << ',' << step_change << '\n';
   }
 };
 
@@ -116,20 +152,26 @@ class energy_budget {
     const auto& p = m.particles;
     const auto& el = m.blocks.elements;
     const vec<D> g = m.gravity();
-    const double dt = m.time_step();
+    // The step just taken: a replacement at its end may have re-estimated the model's step.
+    const double dt = started_ ? m.time - row_.time : m.time_step();
     energy_row r = row_;
     r.time = m.time;
     r.step = m.step_count;
-    // Particles generated since the last call start with their own velocity as the previous.
-    for (index i = static_cast<index>(pv_.size()); started_ && i < p.size(); ++i) {
-      pv_.push_back(p.v[i]);
-      pw_.push_back(p.w[i]);
-    }
+    double preload_total = 0.0;
+    for (const auto& rec : m.replacements) preload_total += rec.preload_energy;
+    // The nodal velocities v^{n+½} of the step. A node that the step's replacements left without
+    // a live element was clamped afterwards (mass and velocity zero): its velocity in the step is
+    // (x^{n+1} − x^n)/Δt.
+    end_v_ = n.v;
+    if (started_)
+      for (index i = 0; i < n.size(); ++i)
+        if (n.fixed[i] != fixed_[i]) end_v_[i] = (n.x[i] - x_[i]) / dt;
     if (started_) {
-      // Work over the step just taken, with F^n and ½(v^{n−½} + v^{n+½}).
+      // Work over the step just taken, with F^n and ½(v^{n−½} + v^{n+½}), and with the elements,
+      // nodal masses, supports and particles that took part in it (before its replacements).
       std::vector<vec<D>> internal(static_cast<std::size_t>(n.size()), vec<D>::Zero());
       for (index e = 0; e < el.size(); ++e) {
-        if (!el.alive[e]) continue;
+        if (!alive_[e]) continue;
         typename E::coordinates x;
         for (int k = 0; k < E::nodes; ++k) x[k] = x_[el.nodes[e][k]];
         const auto f =
@@ -137,20 +179,20 @@ class energy_budget {
         for (int k = 0; k < E::nodes; ++k) internal[el.nodes[e][k]] += f.col(k);
       }
       for (index i = 0; i < n.size(); ++i) {
-        const vec<D> vm = 0.5 * (v_[i] + n.v[i]) * dt;
-        const vec<D> fg = n.m[i] * g;
+        const vec<D> vm = 0.5 * (v_[i] + end_v_[i]) * dt;
+        const vec<D> fg = mass_[i] * g;
         const vec<D> fc = n.f[i] - internal[i] - fg;
         for (int k = 0; k < D; ++k) {
           r.work_internal += internal[i][k] * vm[k];
           r.work_contacts += fc[k] * vm[k];
-          if (n.is_fixed(i, k)) {
+          if (fixed_[i] & (1u << k)) {
             r.work_supports -= n.f[i][k] * vm[k];
-          } else if (n.m[i] > 0.0) {
+          } else if (mass_[i] > 0.0) {
             r.work_damping += (m.blocks.damping.damp(n.f[i][k], v_[i][k]) - n.f[i][k]) * vm[k];
           }
         }
       }
-      for (index i = 0; i < p.size(); ++i) {
+      for (index i = 0; i < static_cast<index>(pv_.size()); ++i) {
         const vec<D> vm = 0.5 * (pv_[i] + p.v[i]) * dt;
         const angular<D> wm = 0.5 * (pw_[i] + p.w[i]) * dt;
         const vec<D> fc = p.fixed[i] ? p.f[i] : (p.f[i] - p.m[i] * g).eval();
@@ -169,31 +211,36 @@ class energy_budget {
           }
         }
       }
+      // The midpoint potential pairs with the gravity work ½ m g·(v^{n−½} + v^{n+½}) Δt only at
+      // a constant step: when Δt changes (after a replacement, at the periodic re-estimate) it
+      // shifts by ½ Σ m g·v^{n−½} (Δt_new − Δt_old), energy that no force delivered.
+      if (dt != dt_) {
+        double gv = 0.0;
+        for (index i = 0; i < n.size(); ++i) gv += mass_[i] * g.dot(v_[i]);
+        for (index i = 0; i < static_cast<index>(pv_.size()); ++i)
+          if (!p.fixed[i]) gv += p.m[i] * g.dot(pv_[i]);
+        r.step_change += 0.5 * gv * (dt - dt_);
+      }
+    } else {
+      preload0_ = preload_total;
     }
-    // State terms at the end of the step.
-    r.kinetic_translation = r.kinetic_rotation = r.strain = r.potential = 0.0;
-    for (index i = 0; i < n.size(); ++i) {
-      r.kinetic_translation += 0.5 * n.m[i] * n.v[i].squaredNorm();
-      r.potential -= n.m[i] * g.dot(n.x[i] - 0.5 * dt * n.v[i]);
+    // State terms at the end of the step, after its replacements.
+    const terms now = state_terms<E>(m, n.m, n.v, el.alive, p.size(), dt);
+    if (started_ && static_cast<index>(m.replacements.size()) > replacements_) {
+      // The same terms as they were before the replacements of this step.
+      const terms before =
+          state_terms<E>(m, mass_, end_v_, alive_, static_cast<index>(pv_.size()), dt);
+      r.replaced_strain += before.strain - now.strain;
+      r.replacement += now.total() - before.total();
+      r.replacement_kinetic += now.kinetic_translation + now.kinetic_rotation -
+                               before.kinetic_translation - before.kinetic_rotation;
+      r.replacement_potential += now.potential - before.potential;
     }
-    for (index i = 0; i < p.size(); ++i) {
-      r.kinetic_translation += 0.5 * p.m[i] * p.v[i].squaredNorm();
-      r.kinetic_rotation += 0.5 * p.inertia[i] * detail::dot_angular<D>(p.w[i], p.w[i]);
-      if (!p.fixed[i]) r.potential -= p.m[i] * g.dot(p.x[i] - 0.5 * dt * p.v[i]);
-    }
-    for (index e = 0; e < el.size(); ++e) {
-      if (!el.alive[e]) continue;
-      // The stored stress belongs to x^{n+1}'s predecessor x^n (it was updated with v^{n−½});
-      // half the elastic increment of the next step, from v^{n+½}, brings it to x^{n+½}, where
-      // the kinetic and potential terms are taken.
-      const auto& mod = detail::elastic_moduli_of(m.blocks.material_of(e).law);
-      const typename E::coordinates x = m.blocks.coordinates(e);
-      std::array<vec<D>, E::nodes> v;
-      for (int k = 0; k < E::nodes; ++k) v[k] = n.v[el.nodes[e][k]];
-      const mat<D> l = velocity_gradient<E>(E::shape_gradients(x), v);
-      const voigt mid = el.stress[e] + 0.5 * mod.stress_increment(strain_increment<D>(l, dt));
-      r.strain += E::signed_measure(x) * detail::complementary_energy_density(mid, mod);
-    }
+    r.kinetic_translation = now.kinetic_translation;
+    r.kinetic_rotation = now.kinetic_rotation;
+    r.strain = now.strain;
+    r.potential = now.potential;
+    r.preload = preload_total - preload0_;
     if (!started_) {
       first_ = r;
       started_ = true;
@@ -202,28 +249,81 @@ class energy_budget {
                        first_.kinetic_rotation;
     const double d_u = r.strain - first_.strain;
     const double d_p = r.potential - first_.potential;
-    r.block_dissipation = -r.work_internal - d_u;
-    r.residual = d_k + d_u + d_p - r.work_contacts - r.work_damping - r.work_supports;
-    for (double t :
-         {r.kinetic_translation + r.kinetic_rotation, r.strain, std::abs(d_p),
-          std::abs(r.work_contacts), std::abs(r.work_damping), std::abs(r.work_supports)})
+    r.block_dissipation = -r.work_internal - d_u - r.replaced_strain;
+    r.residual = d_k + d_u + d_p - r.work_contacts - r.work_damping - r.work_supports -
+                 r.replacement - r.step_change;
+    for (double t : {r.kinetic_translation + r.kinetic_rotation, r.strain, std::abs(d_p),
+                     std::abs(r.work_contacts), std::abs(r.work_damping), std::abs(r.work_supports),
+                     std::abs(r.replacement), r.preload})
       scale_ = std::max(scale_, t);
     row_ = r;
     if (every_ > 0 && (calls_++ % every_) == 0) rows.push_back(r);
     x_ = n.x;
     v_ = n.v;
+    mass_ = n.m;
+    fixed_ = n.fixed;
+    alive_ = el.alive;
     pv_ = p.v;
     pw_ = p.w;
+    replacements_ = static_cast<index>(m.replacements.size());
+    dt_ = dt;
   }
 
  private:
+  struct terms {
+    double kinetic_translation = 0.0, kinetic_rotation = 0.0, strain = 0.0, potential = 0.0;
+    double total() const { return kinetic_translation + kinetic_rotation + strain + potential; }
+  };
+
+  /// K, U and P with the given nodal masses and velocities, live elements and the first
+  /// `particle_count` particles (the model's now, or the state before the step's replacements).
+  template <class E, class M, class Alive>
+  static terms state_terms(const M& m, const std::vector<double>& mass,
+                           const std::vector<vec<D>>& velocity, const Alive& alive,
+                           index particle_count, double dt) {
+    const auto& n = m.blocks.nodes;
+    const auto& p = m.particles;
+    const auto& el = m.blocks.elements;
+    const vec<D> g = m.gravity();
+    terms s;
+    for (index i = 0; i < n.size(); ++i) {
+      s.kinetic_translation += 0.5 * mass[i] * velocity[i].squaredNorm();
+      s.potential -= mass[i] * g.dot(n.x[i] - 0.5 * dt * velocity[i]);
+    }
+    for (index i = 0; i < particle_count; ++i) {
+      s.kinetic_translation += 0.5 * p.m[i] * p.v[i].squaredNorm();
+      s.kinetic_rotation += 0.5 * p.inertia[i] * detail::dot_angular<D>(p.w[i], p.w[i]);
+      if (!p.fixed[i]) s.potential -= p.m[i] * g.dot(p.x[i] - 0.5 * dt * p.v[i]);
+    }
+    for (index e = 0; e < el.size(); ++e) {
+      if (!alive[e]) continue;
+      // The stored stress belongs to x^{n+1}'s predecessor x^n (it was updated with v^{n−½});
+      // half the elastic increment of the next step, from v^{n+½}, brings it to x^{n+½}, where
+      // the kinetic and potential terms are taken. A replaced element keeps its last stress.
+      const auto& mod = detail::elastic_moduli_of(m.blocks.material_of(e).law);
+      const typename E::coordinates x = m.blocks.coordinates(e);
+      std::array<vec<D>, E::nodes> v;
+      for (int k = 0; k < E::nodes; ++k) v[k] = velocity[el.nodes[e][k]];
+      const mat<D> l = velocity_gradient<E>(E::shape_gradients(x), v);
+      const voigt mid = el.stress[e] + 0.5 * mod.stress_increment(strain_increment<D>(l, dt));
+      s.strain += E::signed_measure(x) * detail::complementary_energy_density(mid, mod);
+    }
+    return s;
+  }
+
   int every_;
   long long calls_ = 0;
   bool started_ = false;
-  double scale_ = 0.0;
+  double scale_ = 0.0, preload0_ = 0.0, dt_ = 0.0;
   energy_row row_{}, first_{};
-  std::vector<vec<D>> x_, v_, pv_;  // node positions and velocities, particle velocities
-  std::vector<angular<D>> pw_;      // of the previous call
+  // Of the previous call: node positions, velocities, masses and support masks, live elements,
+  // particle velocities (their count is the particles that existed), replacement records.
+  std::vector<vec<D>> x_, v_, pv_, end_v_;
+  std::vector<double> mass_;
+  std::vector<std::uint8_t> fixed_;
+  std::vector<std::uint8_t> alive_;
+  std::vector<angular<D>> pw_;
+  index replacements_ = 0;
 };
 
 }  // namespace bpcm

@@ -100,6 +100,10 @@ struct replacement_record {
   index element;
   index first_particle;
   index particle_count;
+  /// Spring energy F²/2k that the Eq. 30 preload put into the first contacts of its particles
+  /// (a contact between two elements replaced together counts half for each); set when the
+  /// contacts are found, at the next step's detection (solve/energy.hpp books it).
+  double preload_energy = 0.0;
 };
 
 template <class Config>
@@ -379,7 +383,7 @@ class model {
         blocks.nodes.prescribe(n, vec<D>::Zero());
       }
     }
-    replacements.push_back({time, e, first, static_cast<index>(spawned_.size())});
+    replacements.push_back({time, e, first, static_cast<index>(spawned_.size()), 0.0});
     topology_changed_ = true;
   }
 
@@ -643,6 +647,7 @@ class model {
         const particle_contact& c = contacts_[i];
         vec<D> t = vec<D>::Zero();
         int n = 0;
+        const std::size_t first_record = r;
         for (; r < crossings.size() && crossings[r].contact == i; ++r, ++n) {
           const crossing& x = crossings[r];
           const index e = x.side / (D + 1);
@@ -654,9 +659,29 @@ class model {
         const double fn = t.dot(c.normal);  // positive in compression
         contact_law_type::template preload<D>(particle_history_.state(static_cast<index>(i)), fn,
                                               (t - fn * c.normal).eval());
+        if constexpr (requires {
+                        contact_law_type::template stiffness<D>(params_of(c), kinematics(c, 0.0));
+                      }) {
+          const auto k = contact_law_type::template stiffness<D>(params_of(c), kinematics(c, 0.0));
+          const double ft2 = (t - fn * c.normal).squaredNorm();
+          const double energy =
+              0.5 * fn * fn / k.normal + (k.tangential > 0.0 ? 0.5 * ft2 / k.tangential : 0.0);
+          for (std::size_t x = first_record; x < r; ++x)
+            book_preload(crossings[x].side / (D + 1), energy / n);
+        }
       }
     }
     pending_stress_.clear();
+  }
+
+  /// Adds preload spring energy to the replacement record of element e (the latest ones first:
+  /// the contacts are preloaded at the detection after the replacement).
+  void book_preload(index e, double energy) {
+    for (std::size_t k = replacements.size(); k-- > 0;)
+      if (replacements[k].element == e) {
+        replacements[k].preload_energy += energy;
+        return;
+      }
   }
 
   /// The element's nodes and velocities now (its geometry for replacement and Eq. 30).
