@@ -7,32 +7,25 @@
 #include <bpcm/mesh/structured.hpp>
 #include <bpcm/solve/model.hpp>
 #include <numbers>
+#include <type_traits>
 
 using namespace bpcm;
 
 namespace {
-struct soft_2d {
-  static constexpr int dim = 2;
-  using element = tri3;
-  using block_law = mohr_coulomb_softening;
+/// One configuration template for the tests: dimension, block law, generation strategy.
+template <int Dim, class BlockLaw, class Generation>
+struct config {
+  static constexpr int dim = Dim;
+  using element = std::conditional_t<Dim == 2, tri3, tet4>;
+  using block_law = BlockLaw;
   using contact_law = brittle_mohr_coulomb;
-  using generation = single_particle;
+  using generation = Generation;
 };
-struct cluster_3d {
-  static constexpr int dim = 3;
-  using element = tet4;
-  using block_law = mohr_coulomb_softening;
-  using contact_law = brittle_mohr_coulomb;
-  using generation = random_cluster;
-};
-
-struct elastic_2d {
-  static constexpr int dim = 2;
-  using element = tri3;
-  using block_law = linear_elastic;
-  using contact_law = brittle_mohr_coulomb;
-  using generation = single_particle;
-};
+using soft_2d = config<2, mohr_coulomb_softening, single_particle>;
+using cluster_3d = config<3, mohr_coulomb_softening, random_cluster>;
+using elastic_2d = config<2, linear_elastic, single_particle>;
+using cluster_elastic_2d = config<2, linear_elastic, random_cluster>;
+using cluster_elastic_3d = config<3, linear_elastic, random_cluster>;
 
 template <int D>
 block_material<mohr_coulomb_softening> rock() {
@@ -157,21 +150,6 @@ TEST_CASE("a block slides down a fixed incline by semi-spring contact: s = a t²
 }
 
 namespace {
-struct cluster_elastic_2d {
-  static constexpr int dim = 2;
-  using element = tri3;
-  using block_law = linear_elastic;
-  using contact_law = brittle_mohr_coulomb;
-  using generation = random_cluster;
-};
-struct cluster_elastic_3d {
-  static constexpr int dim = 3;
-  using element = tet4;
-  using block_law = linear_elastic;
-  using contact_law = brittle_mohr_coulomb;
-  using generation = random_cluster;
-};
-
 template <int D>
 block_material<linear_elastic> elastic_rock() {
   return {2500.0, linear_elastic::params(elastic_moduli::from_young_poisson(1e9, 0.25))};
