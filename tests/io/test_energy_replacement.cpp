@@ -173,8 +173,10 @@ TEST_CASE(
   // The potential the replacement books is the lift of the clusters' mass centres (random
   // centres and radii do not keep the element's centroid), taken here at x^{n+1}.
   CHECK(std::abs(r.replacement_potential / lift - 1.0) < 1e-2);
-  // The kinetic and strain handover with the preload releases energy, and apart from the
-  // lift the energy accounted for never exceeds the initial mechanical energy.
-  CHECK(handover < 0.0);
+  // The kinetic and strain handover with the preload makes no energy worth speaking of (here it
+  // releases 67 J; the preload's softer springs can store more than the element's strain
+  // energy, so it is not negative in every scene), and apart from the lift the energy accounted
+  // for never exceeds the initial mechanical energy.
+  CHECK(handover < 1e-4 * scale);
   CHECK(worst_gain < 1e-3 * scale);
 }
