@@ -103,7 +103,8 @@ struct energy_row {
   double kinetic_translation = 0.0, kinetic_rotation = 0.0, strain = 0.0, potential = 0.0;
   double work_internal = 0.0, work_contacts = 0.0, work_damping = 0.0, work_supports = 0.0;
   double block_dissipation = 0.0;  ///< −W_internal − (ΔU + replaced_strain)
-  double residual = 0.0;  ///< ΔK + ΔU + ΔP − W_contacts − W_damping − W_supports − replacement
+  /// ΔK + ΔU + ΔP − W_contacts − W_damping − W_supports − replacement − step_change
+  double residual = 0.0;
   double replaced_strain = 0.0;        ///< strain energy of the replaced elements when replaced
   double replacement = 0.0;            ///< change of K + U + P by replacements
   double replacement_kinetic = 0.0;    ///< the part of `replacement` that is K
@@ -119,8 +120,8 @@ struct energy_row {
   static void header(std::ostream& out) {
     out << "time,step,kinetic_translation,kinetic_rotation,strain,potential,work_internal,"
            "work_contacts,work_damping,work_supports,block_dissipation,residual,"
-           "replaced_strain,replacement,replacement_kinetic,replacement_potential,preload,step_"
-           "change\n";
+           "replaced_strain,replacement,replacement_kinetic,replacement_potential,"
+           "preload,step_change\n";
   }
   void write(std::ostream& out) const {
     out << time << ',' << step << ',' << kinetic_translation << ',' << kinetic_rotation << ','
