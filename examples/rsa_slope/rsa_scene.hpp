@@ -60,7 +60,7 @@ inline geometry small() {
 }
 /// The paper's case: 19 blocks, 728 tri3 (11 blocks of 5×4 quads, 8 of 6×3), ~23,400 particles.
 inline geometry paper() {
-  return {100.0, 23400, 19, 5, 4, 1, 1.0};
+  return {100.0, 23400, 19, 5, 4, 1, 1.0, 0.25};
 }
 
 struct scene {
