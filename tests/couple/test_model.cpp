@@ -162,7 +162,7 @@ block_material<linear_elastic> elastic_rock() {
 TEST_CASE_TEMPLATE("Eq. 30: a cluster takes over its element's stress side by side", T,
                    cluster_elastic_2d, cluster_elastic_3d) {
   constexpr int D = T::dim;
-  model<T> m(7);
+  model<T> m(1);
   const vec<D> lo = vec<D>::Zero(), hi = vec<D>::Ones();
   if constexpr (D == 2)
     m.add_block(structured_rectangle(lo, hi, 3, 3), elastic_rock<D>(), 0);
@@ -174,7 +174,9 @@ TEST_CASE_TEMPLATE("Eq. 30: a cluster takes over its element's stress side by si
   sigma << -2e6, -1e6, -1.5e6, 0.3e6, -0.4e6, 0.5e6;  // xx yy zz yz xz xy
   if constexpr (D == 2) sigma[3] = sigma[4] = 0.0;
   for (bpcm::index e = 0; e < m.blocks.elements.size(); ++e) m.blocks.elements.stress[e] = sigma;
-  // The element whose centroid is nearest the centre has a neighbour across every side.
+  // The element whose centroid is nearest the centre has a neighbour across every side. (The
+  // seed gives a cluster that reaches all of them: a side no particle reaches passes no preload,
+  // see docs/coupling.md.)
   bpcm::index e = 0;
   double nearest = 1e9;
   element_snapshot<D> snap;

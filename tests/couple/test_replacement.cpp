@@ -96,10 +96,11 @@ TEST_CASE_TEMPLATE("random cluster: count, exact mass and momentum, inside, repr
   random_cluster::generate(p, e, b, again);
   REQUIRE(out.size() == 100);
   double mass = 0.0, sum_r = 0.0, overlap = 0.0;
-  vec<D> momentum = vec<D>::Zero();
+  vec<D> momentum = vec<D>::Zero(), first_moment = vec<D>::Zero();
   for (std::size_t i = 0; i < out.size(); ++i) {
     mass += out[i].mass;
     momentum += out[i].mass * out[i].v;
+    first_moment += out[i].mass * out[i].x;
     sum_r += out[i].radius;
     CHECK(e.inner_distance(out[i].x) > 0.0);
     CHECK(out[i].x == again[i].x);
@@ -108,6 +109,8 @@ TEST_CASE_TEMPLATE("random cluster: count, exact mass and momentum, inside, repr
   }
   CHECK(mass == bpcm::test::rel(e.mass).epsilon(1e-14));
   CHECK((momentum - nodal_momentum(e)).norm() < 1e-12);
+  // The mass centre is the element's centroid: no potential energy is made by the replacement.
+  CHECK((first_moment / mass - e.centroid()).norm() < 1e-12 * std::cbrt(e.measure()));
   // Eq. 22 mean radius.
   const double expected = D == 2 ? std::sqrt(e.measure() / (std::numbers::pi * 100))
                                  : std::cbrt(3 * e.measure() / (4 * std::numbers::pi * 100));

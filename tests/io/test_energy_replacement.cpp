@@ -170,9 +170,11 @@ TEST_CASE(
   CHECK(r.block_dissipation > 0.0);
   CHECK(worst < 0.01 * scale);
   CHECK(worst_jump < 1e-5 * scale);
-  // The potential the replacement books is the lift of the clusters' mass centres (random
-  // centres and radii do not keep the element's centroid), taken here at x^{n+1}.
-  CHECK(std::abs(r.replacement_potential / lift - 1.0) < 1e-2);
+  // The potential the replacement books is the lift of the clusters' mass centres, taken here
+  // at x^{n+1}; random_cluster puts each cluster's mass centre on its element's centroid, so
+  // both are round-off against the energy scale.
+  CHECK(std::abs(r.replacement_potential - lift) < 1e-9 * scale);
+  CHECK(std::abs(lift) < 1e-9 * scale);
   // The kinetic and strain handover with the preload makes no energy worth speaking of (here it
   // releases 67 J; the preload's softer springs can store more than the element's strain
   // energy, so it is not negative in every scene), and apart from the lift the energy accounted

@@ -14,12 +14,12 @@
 /// Momentum. The element's lumped mass leaves its nodes, each node taking m_e/(D+1) with its
 /// velocity, so the momentum removed is m_e·v(centroid). A single particle at the centroid with
 /// v = Σ N_j v_j (Eq. 29) carries exactly that. A cluster's mass centre differs slightly from the
-/// centroid, so the cluster gets Eq. 29 plus one uniform correction that makes Σ m_i v_i equal
-/// m_e·v(centroid) to round-off (the correction vanishes as the cluster centre tends to the
-/// centroid). The spin of a single particle is chosen so that the angular momentum the nodes
-/// carried about the centroid, Σ_j (m_e/(D+1)) (x_j − x_c) × (v_j − v_c), is kept: total angular
-/// momentum is then conserved exactly. Cluster particles spin with the element's rigid rotation
-/// rate, the skew part of the velocity gradient.
+/// centroid before a final uniform shift puts it there; the cluster gets Eq. 29 plus one uniform
+/// correction that makes Σ m_i v_i equal m_e·v(centroid) to round-off. The spin of a single
+/// particle is chosen so that the angular momentum the nodes carried about the centroid, Σ_j
+/// (m_e/(D+1)) (x_j − x_c) × (v_j − v_c), is kept: total angular momentum is then conserved
+/// exactly. Cluster particles spin with the element's rigid rotation rate, the skew part of the
+/// velocity gradient.
 
 #include <algorithm>
 #include <array>
@@ -230,10 +230,27 @@ struct random_cluster {
         keep_inside(i);
       }
     }
-    // Eq. 23: masses in proportion to the particle measures; Eq. 29 velocities plus the
-    // uniform correction that conserves linear momentum exactly.
+    // Eq. 23: masses in proportion to the particle measures.
     double total = 0.0;
     for (double ri : r) total += dimension<D>::ball_volume(ri);
+    // The cluster's mass centre is put on the element's centroid by uniform shifts, each followed
+    // by the inside constraint (a shift is small against the radii, and a few rounds settle
+    // both): a cluster that sat higher than its element would gain potential energy at
+    // replacement (the relaxation and the random radii move the mass centre).
+    const double size = std::pow(measure, 1.0 / D);
+    for (int round = 0; round < 100; ++round) {
+      vec<D> mass_centre = vec<D>::Zero();
+      for (int i = 0; i < p.count; ++i)
+        mass_centre += dimension<D>::ball_volume(r[i]) / total * c[i];
+      const vec<D> offset = e.centroid() - mass_centre;
+      if (offset.norm() <= 1e-14 * size) break;
+      for (int i = 0; i < p.count; ++i) {
+        c[i] += offset;
+        keep_inside(i);
+      }
+    }
+    // Eq. 29 velocities plus the uniform correction that conserves linear momentum exactly
+    // (round-off only, now that the mass centre is the centroid: the shape functions are linear).
     const vec<D> v_centroid = e.velocity_at(e.centroid());
     vec<D> momentum = vec<D>::Zero();
     const std::size_t first = out.size();
