@@ -4,11 +4,15 @@
 /// triangles/tetrahedra, particles as vertices, contacts as lines) with point and cell data, and a
 /// `.pvd` collection per run that ties the frames to their times.
 ///
-/// Data go in one raw appended binary block (little-endian, UInt64 headers), so a frame of 10⁵
-/// particles with the usual fields is a few MB. Field data are written as Float32 by default
-/// (ample for pictures; `precision::float64` keeps doubles). Every file is written to a temporary
-/// name and renamed into place, so a crash mid-write never leaves a truncated frame or collection.
+/// Every data array is written inline as base64 binary (little-endian, a UInt64 size header
+/// encoded with the data), so a frame of 10⁵ particles with the usual fields is a few MB. (Raw
+/// appended data is a third smaller, but readers that rebuild the offsets of a raw block, as
+/// meshio does, can mismatch arrays whose offsets collide with the rebuilt ones.) Field data are
+/// written as Float32 by default (ample for pictures; `precision::float64` keeps doubles). Every
+/// file is written to a temporary name and renamed into place, so a crash mid-write never leaves a
+/// truncated frame or collection.
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <cstring>
@@ -90,17 +94,15 @@ class unstructured_grid {
   void write(const std::filesystem::path& path, precision p = precision::float32) const {
     check_fields(point_fields_, point_count(), "point");
     check_fields(cell_fields_, cell_count(), "cell");
-    std::string xml, blob;
-    std::uint64_t offset = 0;
+    std::string xml;
     auto array = [&](const std::string& type, const std::string& name, int components,
-                     std::string bytes) {
-      xml += "        <DataArray type=\"" + type + "\" Name=\"" + name +
-             "\" NumberOfComponents=\"" + std::to_string(components) +
-             "\" format=\"appended\" offset=\"" + std::to_string(offset) + "\"/>\n";
+                     const std::string& bytes) {
       const std::uint64_t size = bytes.size();
-      blob.append(reinterpret_cast<const char*>(&size), sizeof size);
-      blob += bytes;
-      offset += sizeof size + size;
+      std::string block(reinterpret_cast<const char*>(&size), sizeof size);
+      block += bytes;
+      xml += "        <DataArray type=\"" + type + "\" Name=\"" + name +
+             "\" NumberOfComponents=\"" + std::to_string(components) + "\" format=\"binary\">" +
+             base64(block) + "</DataArray>\n";
     };
     const std::string real = p == precision::float32 ? "Float32" : "Float64";
     auto reals = [p](const std::vector<double>& v) {
@@ -122,11 +124,8 @@ class unstructured_grid {
     array("Int64", "connectivity", 1, pack<std::int64_t>(connectivity_));
     array("Int64", "offsets", 1, pack<std::int64_t>(offsets_));
     array("UInt8", "types", 1, pack<std::uint8_t>(types_));
-    xml +=
-        "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n"
-        "  <AppendedData encoding=\"raw\">\n   _";
-    std::string tail = "\n  </AppendedData>\n</VTKFile>\n";
-    write_atomically(path, xml + blob + tail);
+    xml += "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+    write_atomically(path, xml);
   }
 
   /// Writes `content` to `path` through a temporary file and a rename.
@@ -144,6 +143,21 @@ class unstructured_grid {
   }
 
  private:
+  static std::string base64(const std::string& bytes) {
+    static constexpr char digits[] =
+        "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    out.reserve((bytes.size() + 2) / 3 * 4);
+    for (std::size_t i = 0; i < bytes.size(); i += 3) {
+      const std::size_t n = std::min<std::size_t>(3, bytes.size() - i);
+      std::uint32_t word = 0;
+      for (std::size_t k = 0; k < 3; ++k)
+        word = word << 8 | (k < n ? static_cast<unsigned char>(bytes[i + k]) : 0u);
+      for (std::size_t k = 0; k < 4; ++k)
+        out += k <= n ? digits[(word >> (18 - 6 * k)) & 63u] : '=';
+    }
+    return out;
+  }
   template <class T, class Source>
   static std::string pack(const std::vector<Source>& values) {
     std::string bytes(values.size() * sizeof(T), '\0');
