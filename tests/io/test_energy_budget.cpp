@@ -137,3 +137,39 @@ TEST_CASE("a frictionless elastic particle impact gives back what the contact to
         doctest::Approx(budget.initial().kinetic_translation + r.work_contacts).epsilon(1e-9));
   CHECK(std::abs(r.residual) < 1e-3 * budget.scale());
 }
+
+TEST_CASE("a bonded bar pulled apart breaks: the budget closes and the break dissipates") {
+  // Ten bonded discs in a row, the left half moving left and the right half right: the bonds
+  // stretch, the weakest place breaks (Eq. 19) and the halves fly apart, vibrating. Breaking a
+  // bond drops its spring energy: the contacts take it (−W_contacts > 0 at the end, the kinetic
+  // energy is below its start) while the balance still closes.
+  model<elastic_config<2>> m;
+  contact_material rock;
+  rock.young = 1e8;
+  rock.poisson = 0.25;
+  rock.friction_deg = 30;
+  rock.tensile = 1e5;
+  rock.cohesion = 1e5;
+  m.set_contact(0, 0, brittle_mohr_coulomb::from(rock));
+  const int n = 10;
+  const double r = 0.05, v = 1.0;
+  for (int i = 0; i < n; ++i) m.add_particle(vec<2>(2 * r * i, 0), r, 2500.0, 0);
+  for (int i = 0; i + 1 < n; ++i) m.bond(i, i + 1);
+  for (int i = 0; i < n; ++i) m.particles.v[i] = vec<2>(i < n / 2 ? -v : v, 0);
+  m.use_stable_time_step();
+  energy_budget<2> budget(10);
+  const double k0 = m.kinetic_energy();
+  m.run_until(0.02, budget);
+  int intact = 0;
+  for (bpcm::index h = 0; h < m.particle_history().size(); ++h)
+    intact += brittle_mohr_coulomb::intact<2>(m.particle_history().state(h)) ? 1 : 0;
+  const energy_row& r0 = budget.current();
+  INFO("intact bonds ", intact, " of ", n - 1, "; kinetic ", k0, " -> ",
+       r0.kinetic_translation + r0.kinetic_rotation, " J; contacts took ", -r0.work_contacts,
+       " J; residual ", r0.residual, " J of scale ", budget.scale(), " J");
+  CHECK(intact < n - 1);  // a bond broke
+  CHECK(intact > 0);      // not all of them
+  CHECK(r0.kinetic_translation + r0.kinetic_rotation < k0);
+  CHECK(-r0.work_contacts > 0.0);
+  CHECK(std::abs(r0.residual) < 1e-9 * budget.scale());  // particles only: exact
+}
