@@ -9,6 +9,7 @@
 /// and line, rather than silently ignored. Atoms are returned in file order with their ids.
 /// LAMMPS's `density` is mass per volume in 3D and mass per area in 2D.
 
+#include <algorithm>
 #include <array>
 #include <filesystem>
 #include <fstream>
@@ -89,7 +90,9 @@ inline lammps_data read_lammps_data(std::istream& in, const std::string& source)
     if (section == "Atoms") {
       if (have_atoms) lines.error("a second Atoms section");
       have_atoms = true;
-      out.id.reserve(atoms);
+      // The header's count is not trusted for memory: a file that claims 10¹⁵ atoms fails at its
+      // first missing line, not in the allocator.
+      out.id.reserve(static_cast<std::size_t>(std::min<long long>(atoms, 1 << 20)));
       for (long long a = 0; a < atoms; ++a) {
         const auto& t = lines.next("an atom line (id type diameter density x y z [ix iy iz])");
         if (t.size() != 7 && t.size() != 10)
