@@ -133,12 +133,13 @@ double relative_difference(const std::vector<V>& a, const std::vector<V>& b,
 /// and compares node by node: fixed base, gravity, a non-uniform initial velocity field, so that
 /// every element has its own stress.
 template <class E, class Law>
-void check_same_step(const typename Law::params& params) {
+void check_same_step(const typename Law::params& params,
+                     bpcm::cell_order_key key = bpcm::cell_order_key::smallest_node) {
   constexpr int D = E::dim;
   const auto original = test_mesh<D>();
   bpcm::mesh_permutation shuffle;
   auto mesh = shuffled(original, 11, &shuffle);
-  const auto locality = bpcm::reorder_for_locality(mesh);
+  const auto locality = bpcm::reorder_for_locality(mesh, key);
   // Where each original node and cell ended up.
   std::vector<bpcm::index> node_map(original.nodes.size()), cell_map(original.cells.size());
   for (std::size_t i = 0; i < node_map.size(); ++i)
@@ -240,6 +241,7 @@ TEST_CASE("renumbering carries the caller's ids: regions, boundary sets, per-nod
 
 TEST_CASE("a block step on the renumbered tri3 mesh is the original step, renumbered") {
   check_same_step<bpcm::tri3, bpcm::linear_elastic>(elastic());
+  check_same_step<bpcm::tri3, bpcm::linear_elastic>(elastic(), bpcm::cell_order_key::centroid);
   bpcm::mohr_coulomb_softening::properties mc;
   mc.elastic = bpcm::elastic_moduli::from_young_poisson(1e9, 0.25);
   mc.cohesion = 1e4;  // low enough for the initial velocity field to yield some elements
@@ -252,6 +254,7 @@ TEST_CASE("a block step on the renumbered tri3 mesh is the original step, renumb
 
 TEST_CASE("a block step on the renumbered tet4 mesh is the original step, renumbered") {
   check_same_step<bpcm::tet4, bpcm::linear_elastic>(elastic());
+  check_same_step<bpcm::tet4, bpcm::linear_elastic>(elastic(), bpcm::cell_order_key::centroid);
 }
 
 TEST_CASE("locality renumbering rejects bad meshes and bad permutations") {

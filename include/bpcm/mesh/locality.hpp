@@ -120,10 +120,13 @@ inline mesh_permutation make_mesh_permutation(std::vector<index> node_order,
   return p;
 }
 
-/// What orders the cells once the nodes are in Morton order.
+/// What orders the cells once the nodes are in Morton order. By smallest node the element loop
+/// walks the node arrays almost monotonically and consecutive elements share nodes; it measured
+/// faster than the centroid order on every mesh of bench/bpcm_bench_block.cpp (block_order,
+/// docs/performance.md), so it is the default.
 enum class cell_order_key {
-  centroid,       ///< Morton code of the cell's centroid
   smallest_node,  ///< the smallest new id among the cell's nodes (then the next smallest, ...)
+  centroid,       ///< Morton code of the cell's centroid
 };
 
 namespace detail {
@@ -149,7 +152,7 @@ void check_mesh(const simplex_mesh<D>& mesh, const char* who) {
 /// identity.
 template <int D>
 mesh_permutation locality_permutation(const simplex_mesh<D>& mesh,
-                                      cell_order_key key = cell_order_key::centroid) {
+                                      cell_order_key key = cell_order_key::smallest_node) {
   detail::check_mesh(mesh, "locality_permutation");
   std::vector<index> node_order =
       detail::finest_morton_order<D>(std::span<const vec<D>>(mesh.nodes));
@@ -211,7 +214,7 @@ simplex_mesh<D> permuted(const simplex_mesh<D>& mesh, const mesh_permutation& p)
 /// the node and cell ids it holds (`p.nodes(boundary)`, `p.cell_data(materials)`).
 template <int D>
 mesh_permutation reorder_for_locality(simplex_mesh<D>& mesh,
-                                      cell_order_key key = cell_order_key::centroid) {
+                                      cell_order_key key = cell_order_key::smallest_node) {
   mesh_permutation p = locality_permutation(mesh, key);
   mesh = permuted(mesh, p);
   return p;
