@@ -1,14 +1,19 @@
 // Block kernels: one Mohr–Coulomb update (plane-strain closed form and 3D eigen-solver paths)
 // and one complete block step (stress update, internal forces, gather, leap-frog) per element,
-// for tri3/tet4 with the elastic and the Mohr–Coulomb law; replacement throughput.
+// for tri3/tet4 with the elastic and the Mohr–Coulomb law; the same step on meshes in structured,
+// shuffled and locality order; replacement throughput.
 #include <benchmark/benchmark.h>
 
 #include "bpcm/block.hpp"
 #include "bpcm/law.hpp"
-#include "bpcm/mesh/structured.hpp"
+#include "bpcm/mesh.hpp"
 #include "bpcm/solve/model.hpp"
 
+#include <algorithm>
+#include <numeric>
+#include <random>
 #include <type_traits>
+#include <vector>
 
 namespace {
 
@@ -55,13 +60,22 @@ bpcm::linear_elastic::params elastic_rock() {
   return bpcm::linear_elastic::params{bpcm::elastic_moduli::from_young_poisson(30e9, 0.25)};
 }
 
-/// One complete block step (stress update, internal forces, gather, leap-frog) of a structured
-/// body of about 2n² triangles (2D) or 6n³ tetrahedra (3D) under a uniform compression rate, so
-/// that every element does real work in the law; items = element-steps.
+/// The structured body of the block-step benchmarks: about 2n² triangles (2D) or 6n³
+/// tetrahedra (3D).
+template <int D>
+bpcm::simplex_mesh<D> benchmark_body(int n) {
+  if constexpr (D == 2) {
+    return bpcm::structured_rectangle({0, 0}, {0.1, 0.2}, n, 2 * n);
+  } else {
+    return bpcm::structured_box({0, 0, 0}, {0.1, 0.1, 0.2}, n, n, 2 * n);
+  }
+}
+
+/// Times sys.step on `mesh` under a uniform compression rate, so that every element does real
+/// work in the law; items = element-steps.
 template <class E, class Law>
-void block_step(benchmark::State& state) {
+void time_block_steps(benchmark::State& state, const bpcm::simplex_mesh<E::dim>& mesh) {
   constexpr int D = E::dim;
-  const int n = static_cast<int>(state.range(0));
   typename Law::params params;
   if constexpr (std::is_same_v<Law, law>) {
     params = paper_rock();
@@ -69,11 +83,7 @@ void block_step(benchmark::State& state) {
     params = elastic_rock();
   }
   bpcm::block_system<E, Law, bpcm::local_damping> sys{bpcm::local_damping(0.5)};
-  if constexpr (D == 2) {
-    sys.add_body(bpcm::structured_rectangle({0, 0}, {0.1, 0.2}, n, 2 * n), {2500.0, params});
-  } else {
-    sys.add_body(bpcm::structured_box({0, 0, 0}, {0.1, 0.1, 0.2}, n, n, 2 * n), {2500.0, params});
-  }
+  sys.add_body(mesh, {2500.0, params});
   for (bpcm::index i = 0; i < sys.nodes.size(); ++i)
     sys.nodes.v[i][D - 1] = -0.01 * sys.nodes.x[i][D - 1] / 0.2;
   const double dt = 0.8 * sys.critical_time_step();
@@ -83,11 +93,51 @@ void block_step(benchmark::State& state) {
   state.counters["element_steps_per_s"] = benchmark::Counter(
       static_cast<double>(sys.elements.size()), benchmark::Counter::kIsIterationInvariantRate);
 }
+
+/// One complete block step (stress update, internal forces, gather, leap-frog) of the
+/// structured body of size n = range(0).
+template <class E, class Law>
+void block_step(benchmark::State& state) {
+  time_block_steps<E, Law>(state, benchmark_body<E::dim>(static_cast<int>(state.range(0))));
+}
 BENCHMARK(block_step<bpcm::tri3, bpcm::linear_elastic>)->Arg(10)->Arg(44)->Arg(200);
 BENCHMARK(block_step<bpcm::tri3, law>)->Arg(10)->Arg(44)->Arg(200);
 // Few iterations in 3D: the compression would otherwise crush the fine mesh.
 BENCHMARK(block_step<bpcm::tet4, bpcm::linear_elastic>)->Arg(6)->Arg(16)->Iterations(40);
 BENCHMARK(block_step<bpcm::tet4, law>)->Arg(6)->Arg(16)->Iterations(40);
+
+/// Node and element order: the block step of block_step on the structured body of size
+/// n = range(0) with its nodes and elements as built (range(1) = 0), randomly shuffled (1, a
+/// mesher or reader whose numbering scatters neighbours), or shuffled and then renumbered by
+/// mesh/locality.hpp with the cells ordered by centroid Morton code (2) or by smallest node (3).
+template <class E, class Law>
+void block_order(benchmark::State& state) {
+  constexpr int D = E::dim;
+  auto mesh = benchmark_body<D>(static_cast<int>(state.range(0)));
+  const auto order = state.range(1);
+  if (order >= 1) {
+    std::mt19937_64 rng(12345);
+    auto random_order = [&rng](std::size_t size) {
+      std::vector<bpcm::index> o(size);
+      std::iota(o.begin(), o.end(), bpcm::index{0});
+      std::shuffle(o.begin(), o.end(), rng);
+      return o;
+    };
+    auto shuffle = bpcm::make_mesh_permutation(random_order(mesh.nodes.size()),
+                                               random_order(mesh.cells.size()));
+    mesh = bpcm::permuted(mesh, shuffle);
+  }
+  if (order == 2) bpcm::reorder_for_locality(mesh, bpcm::cell_order_key::centroid);
+  if (order == 3) bpcm::reorder_for_locality(mesh, bpcm::cell_order_key::smallest_node);
+  time_block_steps<E, Law>(state, mesh);
+}
+BENCHMARK(block_order<bpcm::tri3, bpcm::linear_elastic>)
+    ->ArgsProduct({{200, 400}, {0, 1, 2, 3}})
+    ->ArgNames({"n", "order"});
+BENCHMARK(block_order<bpcm::tet4, bpcm::linear_elastic>)
+    ->ArgsProduct({{16, 32}, {0, 1, 2, 3}})
+    ->ArgNames({"n", "order"})
+    ->Iterations(40);
 
 struct replace_2d {
   static constexpr int dim = 2;
