@@ -139,6 +139,27 @@ BENCHMARK(block_order<bpcm::tet4, bpcm::linear_elastic>)
     ->ArgNames({"n", "order"})
     ->Iterations(40);
 
+/// Cost of the renumbering itself: reorder_for_locality of the shuffled structured body of size
+/// n = range(0) (permutations and the renumbered copy); items = cells.
+template <int D>
+void locality_reorder(benchmark::State& state) {
+  const auto built = benchmark_body<D>(static_cast<int>(state.range(0)));
+  std::vector<bpcm::index> nodes(built.nodes.size()), cells(built.cells.size());
+  std::iota(nodes.begin(), nodes.end(), bpcm::index{0});
+  std::iota(cells.begin(), cells.end(), bpcm::index{0});
+  std::mt19937_64 rng(12345);
+  std::shuffle(nodes.begin(), nodes.end(), rng);
+  std::shuffle(cells.begin(), cells.end(), rng);
+  const auto shuffled = bpcm::permuted(built, bpcm::make_mesh_permutation(nodes, cells));
+  for (auto _ : state) {
+    auto mesh = shuffled;
+    benchmark::DoNotOptimize(bpcm::reorder_for_locality(mesh).cell_order.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(built.cells.size()));
+}
+BENCHMARK(locality_reorder<2>)->Arg(400)->Unit(benchmark::kMillisecond);
+BENCHMARK(locality_reorder<3>)->Arg(32)->Unit(benchmark::kMillisecond);
+
 struct replace_2d {
   static constexpr int dim = 2;
   using element = bpcm::tri3;
