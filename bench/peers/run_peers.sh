@@ -3,24 +3,39 @@
 # LAMMPS (1 and 2 MPI ranks), LIGGGHTS (1 rank) and bpcm's linear_spring_dashpot (1 and 2
 # threads) on the same settled data file for the same steps, in one run on one machine.
 # Checks bpcm's kinetic energy per particle after the run against LAMMPS (within 0.5 %).
+# The 2D sizes run the same comparison on discs (bench/peers/chute2d/: LAMMPS `dimension 2`,
+# `fix enforce2d`, periodic in x; bpcm_chute --dim 2).
 #
-#   bench/peers/run_peers.sh                  # sizes "s L": 34,020 and 306,180 spheres
+#   bench/peers/run_peers.sh                  # sizes "s L s2 L2"
 #   SIZES=s STEPS=1000 bench/peers/run_peers.sh
+#   SIZES="s2 L2" bench/peers/run_peers.sh     # 2D only
 #
+# Sizes: s, L: 34,020 and 306,180 spheres (3D); s2, L2: 34,000 and 306,000 discs (2D).
 # Environment: BPCM_BUILD_DIR (a configured Release build to reuse; default build/peers),
 # WORK (scratch folder, default /tmp/bpcm_peers; settled data files found there are reused),
-# SIZES, STEPS, BPCM_ARGS (extra options of bpcm_chute, e.g. "--sort 10"). bpcm's OpenMP threads
+# WORK2D (the 2D scratch folder, default $WORK/2d), SIZES, STEPS, BPCM_ARGS (extra options of
+# bpcm_chute, e.g. "--sort 10"). bpcm's OpenMP threads
 # sleep while they wait (OMP_WAIT_POLICY=passive unless set): on a machine shared with other
 # work, spinning threads take the cores from each other at every loop's barrier (2 threads ran
-# 4x slower than 1 that way under a load of 3). The last line:
-# ratio_1core=<x> ratio_2core=<y> ke_rel_diff=<z> (first size).
+# 4x slower than 1 that way under a load of 3).
+# LIGGGHTS 3.8 reads a 2D data file's density as mass per area (LAMMPS 2021: per volume, also in
+# 2D), so it gets a copy with density × 2d/3, the same masses.
+# Last lines: ratio2d_1core=<x> ratio2d_2core=<y> ke2d_rel_diff=<z> (first 2D size, when one is
+# selected), then ratio_1core=<x> ratio_2core=<y> ke_rel_diff=<z> (first 3D size, when one is).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 repo="$(cd "$here/../.." && pwd)"
-work="${WORK:-/tmp/bpcm_peers}"
-sizes="${SIZES:-s L}"
+work="$(realpath -m "${WORK:-/tmp/bpcm_peers}")"
+work2d="$(realpath -m "${WORK2D:-$work/2d}")"
+sizes="${SIZES:-s L s2 L2}"
 steps="${STEPS:-1000}"
-mkdir -p "$work"
+want() { [[ " $sizes " == *" $1 "* ]]; }
+for tag in $sizes; do
+  case "$tag" in
+    s | L | s2 | L2) ;;
+    *) echo "run_peers.sh: unknown size '$tag' in SIZES (s, L: 3D; s2, L2: 2D)" >&2; exit 2 ;;
+  esac
+done
 
 # 1. Peers from Debian when missing.
 if ! command -v lmp >/dev/null || ! command -v liggghts >/dev/null || ! command -v mpirun >/dev/null; then
@@ -38,44 +53,83 @@ fi
 cmake --build "$build" --target bpcm_chute -j2 >/dev/null
 chute="$build/examples/chute/bpcm_chute"
 
-# 3. Settled layers (LAMMPS, same inputs as the peers' figures).
-cp "$here"/chute/in.* "$work/"
-cd "$work"
-if [ ! -f settled_s.data ]; then
-  echo "settling 34,020 spheres (30,000 steps)..."
-  lmp -in in.settle -var tag s -log settle.log -screen none >/dev/null
-  lmp -in in.todata -log todata.log -screen none >/dev/null
+# 3. Settled layers (LAMMPS, same inputs as the peers' figures; 2D: bench/peers/chute2d/).
+if want s || want L; then
+  mkdir -p "$work"
+  cp "$here"/chute/in.* "$work/"
+  cd "$work"
+  if [ ! -f settled_s.data ]; then
+    echo "settling 34,020 spheres (30,000 steps)..."
+    lmp -in in.settle -var tag s -log settle.log -screen none >/dev/null
+    lmp -in in.todata -log todata.log -screen none >/dev/null
+  fi
+  if want L && [ ! -f settled_L.data ]; then
+    lmp -in in.rep -log rep.log -screen none >/dev/null
+  fi
 fi
-if [[ " $sizes " == *" L "* ]] && [ ! -f settled_L.data ]; then
-  lmp -in in.rep -log rep.log -screen none >/dev/null
+if want s2 || want L2; then
+  mkdir -p "$work2d"
+  cp "$here"/chute2d/in.* "$work2d/"
+  cd "$work2d"
+  if [ ! -f settled_s2.data ]; then
+    echo "settling 34,000 discs (30,000 steps)..."
+    lmp -in in.settle -var tag s2 -log settle.log -screen none >/dev/null
+  fi
+  if want L2 && [ ! -f settled_L2.data ]; then
+    lmp -in in.rep -log rep.log -screen none >/dev/null
+  fi
 fi
 
 loop_time() { awk '/^Loop time of/ {print $4}' "$1" | tail -1; }
 rate() { awk -v n="$1" -v s="$2" -v t="$3" 'BEGIN {printf "%.4g", n * s / t}'; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.3f", a / b}'; }
+rel_diff() { awk -v a="$1" -v b="$2" 'BEGIN {d = (a - b) / b; if (d < 0) d = -d; printf "%.3g", d}'; }
 
 summary=""
+summary2d=""
 printf "%-5s %-22s %14s %12s\n" size code "psteps/s" "KE/particle"
 for tag in $sizes; do
+  if [[ "$tag" == *2 ]]; then
+    dim=2
+    cd "$work2d"
+    # LIGGGHTS 3.8 takes a 2D file's density as mass per area: the same masses need ρ·(4/3)·r.
+    liggghts_tag="${tag}_area"
+    if [ ! -f "settled_${liggghts_tag}.data" ] || [ "settled_${tag}.data" -nt "settled_${liggghts_tag}.data" ]; then
+      awk '/^Atoms/ {a = 1; print; next} /^[A-Z]/ {a = 0}
+           a && NF >= 7 {$4 = sprintf("%.10g", $4 * 2.0 * $3 / 3.0)} {print}' \
+        "settled_${tag}.data" >"settled_${liggghts_tag}.data"
+    fi
+  else
+    dim=3
+    cd "$work"
+    liggghts_tag="$tag"
+  fi
   n=$(awk '$2 == "atoms" {print $1; exit}' "settled_${tag}.data")
   lmp -in in.benchdata -var tag "$tag" -var nrun "$steps" -log "lammps1_${tag}.log" -screen none >/dev/null
   mpirun --allow-run-as-root -np 2 lmp -in in.benchdata -var tag "$tag" -var nrun "$steps" \
     -log "lammps2_${tag}.log" -screen none >/dev/null
-  liggghts -in in.liggghts_bench -var tag "$tag" -var nrun "$steps" -log "liggghts_${tag}.log" \
+  liggghts -in in.liggghts_bench -var tag "$liggghts_tag" -var nrun "$steps" -log "liggghts_${tag}.log" \
     -screen none >/dev/null
   # shellcheck disable=SC2086
   OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}" OMP_NUM_THREADS=1 \
-    "$chute" --data "settled_${tag}.data" --steps "$steps" ${BPCM_ARGS:-} >"bpcm1_${tag}.log"
+    "$chute" --data "settled_${tag}.data" --dim "$dim" --steps "$steps" ${BPCM_ARGS:-} >"bpcm1_${tag}.log"
   # shellcheck disable=SC2086
   OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}" OMP_NUM_THREADS=2 \
-    "$chute" --data "settled_${tag}.data" --steps "$steps" ${BPCM_ARGS:-} >"bpcm2_${tag}.log"
+    "$chute" --data "settled_${tag}.data" --dim "$dim" --steps "$steps" ${BPCM_ARGS:-} >"bpcm2_${tag}.log"
 
   l1=$(rate "$n" "$steps" "$(loop_time "lammps1_${tag}.log")")
   l2=$(rate "$n" "$steps" "$(loop_time "lammps2_${tag}.log")")
   g1=$(rate "$n" "$steps" "$(loop_time "liggghts_${tag}.log")")
   b1=$(sed -n 's/.*particle_steps_per_s=\([^ ]*\).*/\1/p' "bpcm1_${tag}.log")
   b2=$(sed -n 's/.*particle_steps_per_s=\([^ ]*\).*/\1/p' "bpcm2_${tag}.log")
-  ke_l=$(awk -v s="$steps" '$1 == s && NF == 3 {v = $3} END {print v}' "lammps1_${tag}.log")
+  # LAMMPS's thermo `ke` (lj units, normalised per atom) is 0.5 Σ m v² / N in 2D as in 3D: the
+  # temperature's dof cancel. The 2D input prints it twice, the second from compute ke/atom.
+  ke_l=$(awk -v s="$steps" '$1 == s && (NF == 3 || NF == 4) && $2 + 0 > 0 {v = $3} END {print v}' "lammps1_${tag}.log")
+  if [ "$dim" = 2 ]; then
+    ke_l_atoms=$(awk -v s="$steps" '$1 == s && NF == 4 {v = $4} END {print v}' "lammps1_${tag}.log")
+    awk -v a="$ke_l" -v b="$ke_l_atoms" 'BEGIN {d = a - b; if (d < 0) d = -d; exit !(d > 1e-9 * b)}' &&
+      echo "WARNING: LAMMPS thermo ke $ke_l differs from sum of ke/atom / N $ke_l_atoms"
+  fi
   ke_g=$(awk -v s="$steps" -v n="$n" '$1 == s && NF == 4 {v = $3 / n} END {print v}' "liggghts_${tag}.log")
   ke_b1=$(sed -n 's/.* ke=\([^ ]*\).*/\1/p' "bpcm1_${tag}.log")
   ke_b2=$(sed -n 's/.* ke=\([^ ]*\).*/\1/p' "bpcm2_${tag}.log")
@@ -87,11 +141,17 @@ for tag in $sizes; do
   [ "$ke_b1" = "$ke_b2" ] || echo "WARNING: bpcm 1 and 2 threads differ: $ke_b1 vs $ke_b2"
   r1=$(ratio "$b1" "$l1")
   r2=$(ratio "$b2" "$l2")
-  ke=$(awk -v a="$ke_b1" -v b="$ke_l" 'BEGIN {d = (a - b) / b; if (d < 0) d = -d; printf "%.3g", d}')
+  ke=$(rel_diff "$ke_b1" "$ke_l")
   echo "size $tag: N=$n bpcm/LAMMPS 1 core $r1, 2 cores $r2; bpcm thread scaling $(ratio "$b2" "$b1");" \
-    "LAMMPS rank scaling $(ratio "$l2" "$l1"); bpcm/LIGGGHTS 1 core $(ratio "$b1" "$g1")"
-  [ -z "$summary" ] && summary="ratio_1core=$r1 ratio_2core=$r2 ke_rel_diff=$ke"
+    "LAMMPS rank scaling $(ratio "$l2" "$l1"); bpcm/LIGGGHTS 1 core $(ratio "$b1" "$g1");" \
+    "KE vs LAMMPS: bpcm $ke, LIGGGHTS $(rel_diff "$ke_g" "$ke_l")"
+  if [ "$dim" = 2 ]; then
+    [ -z "$summary2d" ] && summary2d="ratio2d_1core=$r1 ratio2d_2core=$r2 ke2d_rel_diff=$ke"
+  else
+    [ -z "$summary" ] && summary="ratio_1core=$r1 ratio_2core=$r2 ke_rel_diff=$ke"
+  fi
   [ -z "${ke_fail:-}" ] && awk -v d="$ke" 'BEGIN {exit !(d > 0.005)}' && ke_fail="$tag"
 done
-echo "$summary"
-[ -z "${ke_fail:-}" ] || exit 1
+[ -z "$summary2d" ] || echo "$summary2d"
+[ -z "$summary" ] || echo "$summary"
+[ -z "${ke_fail:-}" ] || { echo "KE of size $ke_fail differs from LAMMPS by more than 0.5 %" >&2; exit 1; }

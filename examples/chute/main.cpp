@@ -10,6 +10,10 @@
 /// full step. bpcm's leap-frog holds v at half steps; the full-step velocity is the mean of the
 /// two half steps around it, so one extra (untimed) step gives it.
 ///
+/// 2D (--dim 2, bench/peers/chute2d/): LAMMPS `dimension 2` with `fix enforce2d`, periodic in x,
+/// gravity tilted 26° away from -y. LAMMPS treats the discs as spheres in the plane: mass from
+/// the data file's density per volume and I = 0.4 m r², both kept here.
+///
 /// Usage: bpcm_chute --data FILE [--steps 1000] [--dim 3] [--skin 0.1] [--sort N] [--shuffle SEED]
 ///        [--orientation]
 /// Threads: OMP_NUM_THREADS. Last line: particles=<N> steps=<S> seconds=<t>
@@ -93,9 +97,14 @@ int run(const options& o) {
   for (const std::size_t i : load) {
     vec<D> x = data.x[i].head<D>();
     const double r = 0.5 * data.diameter[i];
-    // LAMMPS's density is mass per volume (3D) or per area (2D), as bpcm's ball_volume.
     const bpcm::index p = sys.particles.add(x, r, data.density[i]);
-    // LAMMPS integrates discs in 2D as spheres (nve/sphere, I = 0.4 m r²): do the same.
+    // LAMMPS's atom_style sphere keeps a sphere's mass in 2D too: read_data and write_data take
+    // the density as mass per volume, m = ρ·4/3·π r³ (LAMMPS 29 Sep 2021, the Debian build the
+    // race runs; even discs made with `set density/disc` are written as m / (4/3·π r³)).
+    // bpcm's disc would be ρπr², 1.5× heavier for r = 0.5.
+    if constexpr (D == 2)
+      sys.particles.m[p] = data.density[i] * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    // LAMMPS integrates discs in 2D as spheres (nve/sphere without `disc`, I = 0.4 m r²): the same.
     sys.particles.inertia[p] = 0.4 * sys.particles.m[p] * r * r;
     sys.particles.v[p] = data.v[i].head<D>();
     if constexpr (D == 2) {
