@@ -54,6 +54,12 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/bpcmConfig.cmake
 if(bpcm_is_top)
   # Warnings as errors for everything this project builds itself (not for consumers).
   set(bpcm_warnings -Wall -Wextra -Wpedantic -Werror)
+  # Square roots that need not set errno, and floating-point operations that may be computed
+  # speculatively (no trapping exceptions): without them GCC cannot vectorise the batched contact
+  # kernels (law/contact_batch.hpp), whose selects it otherwise keeps as branches. Results are
+  # unchanged (IEEE arithmetic, no reassociation); consumers who want the vector kernels add
+  # the same two flags.
+  add_compile_options(-fno-math-errno -fno-trapping-math)
   find_package(OpenMP)
   if(BPCM_SANITIZE)
     add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer

@@ -4,6 +4,7 @@
 /// `bpcm::contact_law`.
 
 #include "bpcm/law/brittle_mohr_coulomb.hpp"
+#include "bpcm/law/contact_batch.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/law/contact_stiffness.hpp"
 #include "bpcm/law/elastic_moduli.hpp"

@@ -11,7 +11,11 @@
 /// limited force (as LAMMPS does). γn, γt are in 1/s; m* is the reduced mass. The law models
 /// `bpcm::contact_law`; it has no bonds.
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
+#include <limits>
 
 #include "bpcm/core/error.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
@@ -49,36 +53,103 @@ struct linear_spring_dashpot {
     return {p.kn, p.kt};
   }
 
+  /// The law on plain numbers, shared by the scalar `force` and the SIMD lanes: unit normal n,
+  /// relative velocity u of body 2 at the contact point, overlap δ, reduced mass m, extra
+  /// normal dashpot cn, step dt; updates the shear history ξ, writes the force on body 2 and
+  /// returns its normal part.
+  template <int D>
+  static double spring_dashpot(double kn, double kt, double gamma_n, double gamma_t, double mu,
+                               const double (&n)[D], const double (&u)[D], double overlap, double m,
+                               double cn, double dt, double (&shear)[D], double (&f)[D]) {
+    double vn = 0.0, sn = 0.0;
+    for (int a = 0; a < D; ++a) {
+      vn += u[a] * n[a];
+      sn += shear[a] * n[a];
+    }
+    const double fn = kn * overlap - (m * gamma_n + cn) * vn;
+    double vt[D], ft[D], ft2 = 0.0, shear2 = 0.0;
+    for (int a = 0; a < D; ++a) {
+      vt[a] = u[a] - vn * n[a];
+      shear[a] = (shear[a] - sn * n[a]) + vt[a] * dt;  // ξ onto the contact plane, += v_t Δt
+      ft[a] = -(kt * shear[a] + m * gamma_t * vt[a]);
+      ft2 += ft[a] * ft[a];
+      shear2 += shear[a] * shear[a];
+    }
+    // Coulomb limit without branches: whether a contact slides is close to random from one
+    // contact to the next, so both outcomes are computed and selected (and the same code serves
+    // SIMD lanes). Sliding with a shear spring rescales ξ so that spring and dashpot give
+    // exactly the limited force (as LAMMPS); sliding without one (ξ = 0 or kt = 0) drops F_t.
+    const double limit = mu * std::abs(fn);
+    const double ft_mag = std::sqrt(ft2);
+    const bool slides = ft_mag > limit;
+    const bool rescale = slides & (shear2 > 0.0) & (kt > 0.0);
+    // ft_mag > limit >= 0 when sliding; the floor only keeps the unused quotient finite.
+    const double ratio = limit / std::max(ft_mag, std::numeric_limits<double>::min());
+    const double ft_scale = slides ? (rescale ? ratio : 0.0) : 1.0;
+    const double damp_per_kt = m * gamma_t / (kt > 0.0 ? kt : 1.0);
+    for (int a = 0; a < D; ++a) {
+      const double damp = damp_per_kt * vt[a];
+      shear[a] = rescale ? ratio * (shear[a] + damp) - damp : shear[a];
+      f[a] = fn * n[a] + ft_scale * ft[a];
+    }
+    return fn;
+  }
+
   template <int D>
   static contact_force<D> force(const params& p, state<D>& s, const contact_kinematics<D>& k) {
-    const vec<D>& n = k.normal;
     const double inv_dt = k.dt > 0.0 ? 1.0 / k.dt : 0.0;
-    const double vn = k.du.dot(n) * inv_dt;
-    const vec<D> vt = (k.du - k.du.dot(n) * n) * inv_dt;
-    const double m = k.reduced_mass;
-    const double fn = p.kn * k.overlap - (m * p.gamma_n + k.normal_dashpot) * vn;
-    s.shear -= s.shear.dot(n) * n;
-    s.shear += vt * k.dt;
-    vec<D> ft = -(p.kt * s.shear + m * p.gamma_t * vt);
-    // Coulomb limit without branches: whether a contact slides is close to random from one
-    // contact to the next, so a branch here is mispredicted often; both outcomes are computed
-    // and selected. Sliding with a shear spring rescales ξ so that spring and dashpot give
-    // exactly the limited force (as LAMMPS); sliding without one (ξ = 0 or kt = 0) drops F_t.
-    const double limit = p.mu * std::abs(fn);
-    const double ft_mag = ft.norm();
-    const bool slides = ft_mag > limit;
-    const bool rescale = slides & (s.shear.squaredNorm() > 0.0) & (p.kt > 0.0);
-    const double ratio = limit / (slides ? ft_mag : 1.0);  // ft_mag > limit ≥ 0 when sliding
-    const double ft_scale = slides ? (rescale ? ratio : 0.0) : 1.0;
-    const vec<D> damp = m * p.gamma_t * vt / (p.kt > 0.0 ? p.kt : 1.0);
-    const vec<D> shear_limited = ratio * (s.shear + damp) - damp;
-    for (int a = 0; a < D; ++a) s.shear[a] = rescale ? shear_limited[a] : s.shear[a];
-    ft *= ft_scale;
+    double n[D], u[D], shear[D], f[D];
+    for (int a = 0; a < D; ++a) {
+      n[a] = k.normal[a];
+      u[a] = k.du[a] * inv_dt;
+      shear[a] = s.shear[a];
+    }
     contact_force<D> out;
-    out.normal = fn;
-    out.force = fn * n + ft;
+    out.normal = spring_dashpot<D>(p.kn, p.kt, p.gamma_n, p.gamma_t, p.mu, n, u, k.overlap,
+                                   k.reduced_mass, k.normal_dashpot, k.dt, shear, f);
+    for (int a = 0; a < D; ++a) {
+      s.shear[a] = shear[a];
+      out.force[a] = f[a];
+    }
     out.stiffness = {p.kn, p.kt};
     return out;
+  }
+
+  // ---- batched form (law/contact_batch.hpp) ----
+
+  template <int D, std::size_t N>
+  struct lanes {
+    using lane_array = std::array<double, N>;
+    alignas(64) lane_array kn, kt, gamma_n, gamma_t, mu;
+    alignas(64) lane_array shear[D];
+  };
+
+  template <int D, std::size_t N>
+  static void load(lanes<D, N>& l, std::size_t i, const params& p, const state<D>& s) {
+    l.kn[i] = p.kn;
+    l.kt[i] = p.kt;
+    l.gamma_n[i] = p.gamma_n;
+    l.gamma_t[i] = p.gamma_t;
+    l.mu[i] = p.mu;
+    for (int a = 0; a < D; ++a) l.shear[a][i] = s.shear[a];
+  }
+
+  template <int D, std::size_t N>
+  static void store(const lanes<D, N>& l, std::size_t i, state<D>& s, contact_force<D>& f) {
+    for (int a = 0; a < D; ++a) s.shear[a] = l.shear[a][i];
+    f.stiffness = {l.kn[i], l.kt[i]};
+  }
+
+  template <int D, std::size_t N>
+  static double force_lane(lanes<D, N>& l, std::size_t i, const double (&n)[D],
+                           const double (&u)[D], double overlap, double m, double cn, double dt,
+                           double (&f)[D]) {
+    double shear[D];
+    for (int a = 0; a < D; ++a) shear[a] = l.shear[a][i];
+    const double fn = spring_dashpot<D>(l.kn[i], l.kt[i], l.gamma_n[i], l.gamma_t[i], l.mu[i], n, u,
+                                        overlap, m, cn, dt, shear, f);
+    for (int a = 0; a < D; ++a) l.shear[a][i] = shear[a];
+    return fn;
   }
 };
 

@@ -49,6 +49,7 @@
 #include "bpcm/detect/particle_pair.hpp"
 #include "bpcm/detect/periodic.hpp"
 #include "bpcm/detect/verlet.hpp"
+#include "bpcm/law/contact_batch.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/particle/particle_store.hpp"
 #include "bpcm/solve/contact_history.hpp"
@@ -277,11 +278,7 @@ class dem_system {
     // particle in ascending candidate order. One thread adds each pair's force to both particles
     // as it goes; several threads write per-pair slots that every particle gathers through its
     // CSR list. Both add the same terms in the same order, so the results are bit-identical.
-    if (parallel_threads() > 1 && pairs_.size() >= parallel_min_iterations) {
-      pair_forces<true>(damp);
-    } else {
-      pair_forces<false>(damp);
-    }
+    pair_forces(damp);
     block_forces(damp);
     leapfrog_particles<D>(particles, dt_, damp, {lock_rotation, integrate_orientation}, kick_);
     kick_ = 1.0;
@@ -437,23 +434,40 @@ class dem_system {
     pairs_.active[e] = 0;
     pairs_.state[e] = state{};
     pairs_.force[e] = contact_force<D>{};
-    pairs_.torque_a[e] = dimension<D>::zero_angular();
     pairs_.torque_b[e] = dimension<D>::zero_angular();
   }
 
   /// Candidates are processed in blocks: a branch-free pass marks the ones in contact and
   /// lists them, then the force pass runs over that list only (no unpredictable in/out branch
   /// per candidate), while the block's data are still in cache.
-  static constexpr std::size_t pair_block = 256;
+  static constexpr std::size_t pair_block = 128;
+  /// Laws with a batched form (law/contact_batch.hpp) run the force pass in SIMD lanes; bonds
+  /// (which hold pairs beyond contact) take the scalar path.
+  static constexpr bool batched = batch_contact_law<Law, D> && !bonding;
 
-  /// The force kernel over all candidates; Gather: per-pair slots and a per-particle gather
-  /// (threads), otherwise forces added to both particles as they are found (one thread).
+  /// Adds the force and torques of pair e to a and, for a pair within one chunk, to b; a cross
+  /// pair leaves b's torque in its slot (its force is in the record), gathered after the chunks.
+  void deliver(std::size_t e, const vec<D>& force, const angular<D>& ta, const angular<D>& tb) {
+    const index a = pairs_.a[e], b = pairs_.b[e];
+    if (pairs_.cross[e]) {
+      pairs_.torque_b[e] = tb;
+    } else {
+      particles.f[b] += force;
+      particles.torque[b] += tb;
+    }
+    particles.f[a] += -force;
+    particles.torque[a] += ta;
+  }
+
+  /// The force kernel over all candidates, chunk by chunk (solve/pair_contact_list.hpp): every
+  /// thread adds the forces of its chunks' pairs to the particles of those chunks as it finds
+  /// them, then every particle gathers the pairs that reached it across a chunk boundary. The
+  /// order of every particle's sum is fixed by the candidate order, whatever the thread count.
   /// Flattened: the law and the vector algebra inline into one loop body.
-  template <bool Gather, class Damp>
+  template <class Damp>
   [[gnu::flatten]] void pair_forces(const Damp& damp) {
     const index np = particles.size();
     const std::size_t ne = pairs_.size();
-    const auto blocks = static_cast<std::ptrdiff_t>((ne + pair_block - 1) / pair_block);
     const double dt = dt_;
     const double tol = contact_tolerance;
     const vec<D>* x = particles.x.data();
@@ -466,91 +480,150 @@ class dem_system {
     const bool single = materials_ == 1 && set_[0] &&
                         std::all_of(particles.material.begin(), particles.material.end(),
                                     [](int m) { return m == 0; });
-    if constexpr (!Gather) {
-      for (index q = 0; q < np; ++q) {
-        particles.f[q] = particles.fixed[q] ? vec<D>::Zero() : (particles.m[q] * gravity).eval();
-        particles.torque[q] = dimension<D>::zero_angular();
-      }
+    BPCM_PARALLEL_FOR(np)
+    for (index q = 0; q < np; ++q) {
+      particles.f[q] = particles.fixed[q] ? vec<D>::Zero() : (particles.m[q] * gravity).eval();
+      particles.torque[q] = dimension<D>::zero_angular();
     }
-    BPCM_PARALLEL_FOR(Gather ? static_cast<std::ptrdiff_t>(ne) : 0)
-    for (std::ptrdiff_t k = 0; k < blocks; ++k) {
-      const std::size_t lo = static_cast<std::size_t>(k) * pair_block;
-      const std::size_t hi = std::min(ne, lo + pair_block);
-      std::array<std::uint32_t, pair_block> hit;
-      std::size_t hits = 0;
-      for (std::size_t e = lo; e < hi; ++e) {
-        const index a = pa[e], b = pb[e];
-        const vec<D> d = (x[b] + image_.shift[image[e]]) - x[a];
-        const double reach = r[a] + r[b] + tol;
-        bool touch = d.squaredNorm() <= reach * reach;
-        if constexpr (bonding) touch = touch || Law::template intact<D>(pairs_.state[e]);
-        hit[hits] = static_cast<std::uint32_t>(e);
-        hits += touch;
-        if (active[e] && !touch) leave_contact(e);  // rare: a contact opened
-        active[e] = touch;
-      }
-      for (std::size_t j = 0; j < hits; ++j) {
-        const std::size_t e = hit[j];
-        bool held = false;
-        if constexpr (bonding) held = Law::template intact<D>(pairs_.state[e]);
-        pair_geometry g;
-        if (!pair_contact(e, x, held, g)) {  // only at the rounding edge of the first test
-          leave_contact(e);
-          continue;
-        }
-        const index a = pa[e], b = pb[e];
-        const params& p =
-            single ? table_[0] : contact_params(particles.material[a], particles.material[b]);
-        const vec<D> ra = g.point - x[a];
-        const vec<D> rb = g.point - (x[b] + image_.shift[image[e]]);
-        contact_kinematics<D> kin;
-        kin.kind = contact_kind::particle_particle;
-        kin.normal = g.normal;
-        kin.overlap = g.overlap;
-        kin.dt = dt;
-        const vec<D> va = particles.v[a] + dimension<D>::spin_velocity(particles.w[a], ra);
-        const vec<D> vb = particles.v[b] + dimension<D>::spin_velocity(particles.w[b], rb);
-        kin.du = (vb - va) * dt;
-        kin.radius_1 = r[a];
-        kin.radius_2 = r[b];
-        kin.reduced_mass = pairs_.reduced_mass[e];
-        if constexpr (contact_damping_policy<Damp>)
-          kin.normal_dashpot =
-              damp.normal_dashpot(Law::template stiffness<D>(p, kin).normal, kin.reduced_mass, dt);
-        const contact_force<D> f = Law::template force<D>(p, pairs_.state[e], kin);
-        pairs_.force[e] = f;
-        const angular<D> tb = dimension<D>::torque(rb, f.force);
-        const angular<D> ta = dimension<D>::torque(ra, (-f.force).eval());
-        if constexpr (Gather) {
-          pairs_.torque_a[e] = ta;
-          pairs_.torque_b[e] = tb;
+    const auto chunks = static_cast<std::ptrdiff_t>(pairs_.chunk_begin.size()) - 1;
+    BPCM_PARALLEL_FOR(static_cast<std::ptrdiff_t>(ne))
+    for (std::ptrdiff_t c = 0; c < chunks; ++c)
+      for (std::size_t lo = pairs_.chunk_begin[static_cast<std::size_t>(c)],
+                       end = pairs_.chunk_begin[static_cast<std::size_t>(c) + 1];
+           lo < end; lo += pair_block) {
+        const std::size_t hi = std::min(end, lo + pair_block);
+        std::array<std::uint32_t, pair_block> hit;
+        std::size_t hits = 0;
+        if constexpr (batched) {
+          // The centre offsets of the hits go straight into the lanes (written for every
+          // candidate, kept for those in contact).
+          pair_batch<D, pair_block> batch;
+          typename Law::template lanes<D, pair_block> law;
+          for (std::size_t e = lo; e < hi; ++e) {
+            const index a = pa[e], b = pb[e];
+            const vec<D> d = (x[b] + image_.shift[image[e]]) - x[a];
+            const double reach = r[a] + r[b] + tol;
+            const double dist2 = d.squaredNorm();
+            const bool touch = dist2 <= reach * reach;
+            for (int c = 0; c < D; ++c) batch.d[c][hits] = d[c];
+            hit[hits] = static_cast<std::uint32_t>(e);
+            hits += touch;
+            if (active[e] && !touch) leave_contact(e);  // rare: a contact opened
+            active[e] = touch;
+          }
+          batch.size = hits;
+          batch.dt = dt;
+          for (std::size_t j = 0; j < hits; ++j) {
+            const std::size_t e = hit[j];
+            const index a = pa[e], b = pb[e];
+            const params& p =
+                single ? table_[0] : contact_params(particles.material[a], particles.material[b]);
+            double dist2 = 0.0;
+            for (int c = 0; c < D; ++c) {
+              batch.dv[c][j] = particles.v[b][c] - particles.v[a][c];
+              dist2 += batch.d[c][j] * batch.d[c][j];
+            }
+            if (!(dist2 > 0.0)) coincident(a, b);
+            if constexpr (D == 2) {
+              batch.wa[0][j] = particles.w[a];
+              batch.wb[0][j] = particles.w[b];
+            } else {
+              for (int c = 0; c < 3; ++c) {
+                batch.wa[c][j] = particles.w[a][c];
+                batch.wb[c][j] = particles.w[b][c];
+              }
+            }
+            batch.ra[j] = r[a];
+            batch.rb[j] = r[b];
+            batch.mass[j] = pairs_.reduced_mass[e];
+            batch.cn[j] = 0.0;
+            if constexpr (contact_damping_policy<Damp>) {
+              contact_kinematics<D> kin;
+              kin.radius_1 = r[a];
+              kin.radius_2 = r[b];
+              kin.reduced_mass = batch.mass[j];
+              batch.cn[j] =
+                  damp.normal_dashpot(Law::template stiffness<D>(p, kin).normal, batch.mass[j], dt);
+            }
+            Law::template load<D>(law, j, p, pairs_.state[e]);
+          }
+          evaluate_pair_batch<Law>(batch, law);
+          for (std::size_t j = 0; j < hits; ++j) {
+            const std::size_t e = hit[j];
+            // The force is taken from the lanes, not read back from the record just written
+            // (a load from the upper half of a wide store stalls its forwarding).
+            vec<D> force;
+            for (int c = 0; c < D; ++c) force[c] = batch.force[c][j];
+            contact_force<D>& f = pairs_.force[e];
+            Law::template store<D>(law, j, pairs_.state[e], f);
+            f.force = force;
+            f.normal = batch.normal_force[j];
+            angular<D> ta, tb;
+            if constexpr (D == 2) {
+              ta = batch.torque_a[0][j];
+              tb = batch.torque_b[0][j];
+            } else {
+              for (int c = 0; c < 3; ++c) {
+                ta[c] = batch.torque_a[c][j];
+                tb[c] = batch.torque_b[c][j];
+              }
+            }
+            deliver(e, force, ta, tb);
+          }
         } else {
-          particles.f[b] += f.force;
-          particles.torque[b] += tb;
-          particles.f[a] += -f.force;
-          particles.torque[a] += ta;
-        }
-      }
-    }
-    if constexpr (Gather) {
-      BPCM_PARALLEL_FOR(np)
-      for (index q = 0; q < np; ++q) {
-        vec<D> f = particles.fixed[q] ? vec<D>::Zero() : (particles.m[q] * gravity).eval();
-        angular<D> t = dimension<D>::zero_angular();
-        const auto end = pairs_.offset[static_cast<std::size_t>(q) + 1];
-        for (index s = pairs_.offset[static_cast<std::size_t>(q)]; s < end; ++s) {
-          const index slot = pairs_.entries[static_cast<std::size_t>(s)];
-          const auto e = static_cast<std::size_t>(slot >> 1);
-          if (slot & 1) {
-            f += -pairs_.force[e].force;
-            t += pairs_.torque_a[e];
-          } else {
-            f += pairs_.force[e].force;
-            t += pairs_.torque_b[e];
+          for (std::size_t e = lo; e < hi; ++e) {
+            const index a = pa[e], b = pb[e];
+            const vec<D> d = (x[b] + image_.shift[image[e]]) - x[a];
+            const double reach = r[a] + r[b] + tol;
+            bool touch = d.squaredNorm() <= reach * reach;
+            if constexpr (bonding) touch = touch || Law::template intact<D>(pairs_.state[e]);
+            hit[hits] = static_cast<std::uint32_t>(e);
+            hits += touch;
+            if (active[e] && !touch) leave_contact(e);  // rare: a contact opened
+            active[e] = touch;
+          }
+          for (std::size_t j = 0; j < hits; ++j) {
+            const std::size_t e = hit[j];
+            bool held = false;
+            if constexpr (bonding) held = Law::template intact<D>(pairs_.state[e]);
+            pair_geometry g;
+            if (!pair_contact(e, x, held, g)) {  // only at the rounding edge of the first test
+              leave_contact(e);
+              continue;
+            }
+            const index a = pa[e], b = pb[e];
+            const params& p =
+                single ? table_[0] : contact_params(particles.material[a], particles.material[b]);
+            const vec<D> ra = g.point - x[a];
+            const vec<D> rb = g.point - (x[b] + image_.shift[image[e]]);
+            contact_kinematics<D> kin;
+            kin.kind = contact_kind::particle_particle;
+            kin.normal = g.normal;
+            kin.overlap = g.overlap;
+            kin.dt = dt;
+            const vec<D> va = particles.v[a] + dimension<D>::spin_velocity(particles.w[a], ra);
+            const vec<D> vb = particles.v[b] + dimension<D>::spin_velocity(particles.w[b], rb);
+            kin.du = (vb - va) * dt;
+            kin.radius_1 = r[a];
+            kin.radius_2 = r[b];
+            kin.reduced_mass = pairs_.reduced_mass[e];
+            if constexpr (contact_damping_policy<Damp>)
+              kin.normal_dashpot = damp.normal_dashpot(Law::template stiffness<D>(p, kin).normal,
+                                                       kin.reduced_mass, dt);
+            const contact_force<D> f = Law::template force<D>(p, pairs_.state[e], kin);
+            pairs_.force[e] = f;
+            deliver(e, f.force, dimension<D>::torque(ra, (-f.force).eval()),
+                    dimension<D>::torque(rb, f.force));
           }
         }
-        particles.f[q] = f;
-        particles.torque[q] = t;
+      }
+    BPCM_PARALLEL_FOR(np)
+    for (index q = 0; q < np; ++q) {
+      const auto end = pairs_.offset[static_cast<std::size_t>(q) + 1];
+      for (index s = pairs_.offset[static_cast<std::size_t>(q)]; s < end; ++s) {
+        const auto e = static_cast<std::size_t>(pairs_.entries[static_cast<std::size_t>(s)]);
+        particles.f[q] += pairs_.force[e].force;
+        particles.torque[q] += pairs_.torque_b[e];
       }
     }
     x_step_.assign(particles.x.begin(), particles.x.end());
@@ -683,7 +756,7 @@ class dem_system {
     }
     pending_bonds_.clear();
     std::swap(pairs_, spare_);
-    pairs_.index_by_particle(static_cast<std::size_t>(particles.size()));
+    pairs_.index_by_chunk(static_cast<std::size_t>(particles.size()));
     pairs_.reset_step_arrays();
     ++rebuilds_;
   }

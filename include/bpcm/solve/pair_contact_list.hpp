@@ -3,12 +3,12 @@
 /// The particle pairs of a DEM system as a struct of arrays over the Verlet candidates
 /// (detect/verlet.hpp). Everything that only changes when the candidates are rebuilt — the two
 /// particles, the periodic image of the second, the contact reach, the reduced mass, the
-/// parameter set and the CSR lists of every particle's pairs — is written once per rebuild; the
-/// per-step narrow phase and force kernel then write the contact geometry, force and torques of
-/// every candidate in place. The contact state (shear history, bonds) lives beside its candidate,
-/// so no merge by key is needed between rebuilds: a candidate out of contact simply restarts
-/// fresh, as a vanished contact does in solve/contact_history.hpp. At a rebuild the states move
-/// to the new candidate list in one linear pass over the two sorted key lists.
+/// parameter set, the chunks that threads share out and the lists of pairs across them — is written
+/// once per rebuild; the per-step narrow phase and force kernel then write the contact geometry,
+/// force and torques of every candidate in place. The contact state (shear history, bonds) lives
+/// beside its candidate, so no merge by key is needed between rebuilds: a candidate out of contact
+/// simply restarts fresh, as a vanished contact does in solve/contact_history.hpp. At a rebuild the
+/// states move to the new candidate list in one linear pass over the two sorted key lists.
 
 #include <array>
 #include <cmath>
@@ -58,16 +58,23 @@ struct periodic_image_table {
 template <int D, class State>
 struct pair_contact_list {
   // Fixed between rebuilds, sorted by (a, b).
-  std::vector<index> a, b;             ///< the pair, a < b
-  std::vector<std::uint8_t> image;     ///< periodic image of b (periodic_image_table code)
-  std::vector<double> reduced_mass;    ///< m* (the free particle's mass against a frozen one)
-  std::vector<State> state;            ///< contact state, fresh while out of contact
-  std::vector<index> offset, entries;  ///< CSR: pairs of every particle, 2e (+F) or 2e + 1 (−F)
+  std::vector<index> a, b;           ///< the pair, a < b
+  std::vector<std::uint8_t> image;   ///< periodic image of b (periodic_image_table code)
+  std::vector<double> reduced_mass;  ///< m* (the free particle's mass against a frozen one)
+  std::vector<State> state;          ///< contact state, fresh while out of contact
+  /// Particles are taken in fixed chunks of `chunk` consecutive indices (independent of the
+  /// thread count). A pair whose two particles lie in one chunk is "internal": the chunk's
+  /// thread adds its force to both. A "cross" pair (b in a later chunk) adds to a at once and
+  /// leaves its force on b in its slot, which b gathers after all chunks are done.
+  static constexpr index chunk = 4096;
+  std::vector<std::uint8_t> cross;       ///< b lies in a later chunk than a
+  std::vector<std::size_t> chunk_begin;  ///< first candidate of every chunk (a in the chunk)
+  std::vector<index> offset, entries;    ///< CSR: the cross pairs of every particle b, ascending
 
   std::vector<std::uint8_t> active;  ///< in contact at the last step (carried with the state)
   // Written by every step; zero where not active.
-  std::vector<contact_force<D>> force;         ///< on b; a takes the opposite
-  std::vector<angular<D>> torque_a, torque_b;  ///< torques on a and b (gather path)
+  std::vector<contact_force<D>> force;  ///< on b; a takes the opposite
+  std::vector<angular<D>> torque_b;     ///< torque on b of a cross pair (its slot)
 
   std::size_t size() const { return a.size(); }
 
@@ -82,26 +89,32 @@ struct pair_contact_list {
   void reset_step_arrays() {
     const std::size_t n = size();
     force.assign(n, contact_force<D>{});
-    torque_a.assign(n, dimension<D>::zero_angular());
     torque_b.assign(n, dimension<D>::zero_angular());
   }
 
-  /// CSR lists of every particle's pairs, ascending: the gather order that makes the sum of a
-  /// particle's forces independent of the thread count.
-  void index_by_particle(std::size_t particles) {
+  /// Chunks, cross flags and the CSR lists of the cross pairs of every particle, ascending:
+  /// the order of every particle's sum is then independent of the thread count.
+  void index_by_chunk(std::size_t particles) {
+    const std::size_t n = size();
+    const std::size_t chunks = (particles + chunk - 1) / static_cast<std::size_t>(chunk);
+    chunk_begin.assign(chunks + 1, n);
+    cross.resize(n);
     offset.assign(particles + 1, 0);
-    for (std::size_t e = 0; e < size(); ++e) {
-      ++offset[static_cast<std::size_t>(a[e]) + 1];
-      ++offset[static_cast<std::size_t>(b[e]) + 1];
+    std::size_t c = 0;
+    for (std::size_t e = 0; e < n; ++e) {
+      const auto ca = static_cast<std::size_t>(a[e] / chunk);
+      while (c <= ca) chunk_begin[c++] = e;  // a ascending: the chunks start in order
+      cross[e] = static_cast<std::uint8_t>(b[e] / chunk != a[e] / chunk);
+      if (cross[e]) ++offset[static_cast<std::size_t>(b[e]) + 1];
     }
+    for (; c < chunks; ++c) chunk_begin[c] = n;
     for (std::size_t i = 1; i <= particles; ++i) offset[i] += offset[i - 1];
     entries.resize(static_cast<std::size_t>(offset[particles]));
     fill_.assign(offset.begin(), offset.end() - 1);
-    for (std::size_t e = 0; e < size(); ++e) {
-      const auto slot = static_cast<index>(2 * e);
-      entries[static_cast<std::size_t>(fill_[static_cast<std::size_t>(a[e])]++)] = slot + 1;
-      entries[static_cast<std::size_t>(fill_[static_cast<std::size_t>(b[e])]++)] = slot;
-    }
+    for (std::size_t e = 0; e < n; ++e)
+      if (cross[e])
+        entries[static_cast<std::size_t>(fill_[static_cast<std::size_t>(b[e])]++)] =
+            static_cast<index>(e);
   }
 
  private:
