@@ -495,21 +495,24 @@ class dem_system {
         std::array<std::uint32_t, pair_block> hit;
         std::size_t hits = 0;
         if constexpr (batched) {
-          // The centre offsets of the hits go straight into the lanes (written for every
-          // candidate, kept for those in contact).
           pair_batch<D, pair_block> batch;
           typename Law::template lanes<D, pair_block> law;
+          // In contact or not, for the whole block first: no store depends on an earlier
+          // candidate's outcome, so the loads of successive candidates overlap. Then the hits
+          // are listed (a chain of cheap additions only).
+          std::array<std::uint8_t, pair_block> touch;
           for (std::size_t e = lo; e < hi; ++e) {
             const index a = pa[e], b = pb[e];
             const vec<D> d = (x[b] + image_.shift[image[e]]) - x[a];
             const double reach = r[a] + r[b] + tol;
-            const double dist2 = d.squaredNorm();
-            const bool touch = dist2 <= reach * reach;
-            for (int c = 0; c < D; ++c) batch.d[c][hits] = d[c];
+            touch[e - lo] = d.squaredNorm() <= reach * reach;
+          }
+          for (std::size_t e = lo; e < hi; ++e) {
+            const std::uint8_t t = touch[e - lo];
             hit[hits] = static_cast<std::uint32_t>(e);
-            hits += touch;
-            if (active[e] && !touch) leave_contact(e);  // rare: a contact opened
-            active[e] = touch;
+            hits += t;
+            if (active[e] && !t) leave_contact(e);  // rare: a contact opened
+            active[e] = t;
           }
           batch.size = hits;
           batch.dt = dt;
@@ -518,12 +521,12 @@ class dem_system {
             const index a = pa[e], b = pb[e];
             const params& p =
                 single ? table_[0] : contact_params(particles.material[a], particles.material[b]);
-            double dist2 = 0.0;
+            const vec<D> d = (x[b] + image_.shift[image[e]]) - x[a];
+            if (!(d.squaredNorm() > 0.0)) coincident(a, b);
             for (int c = 0; c < D; ++c) {
+              batch.d[c][j] = d[c];
               batch.dv[c][j] = particles.v[b][c] - particles.v[a][c];
-              dist2 += batch.d[c][j] * batch.d[c][j];
             }
-            if (!(dist2 > 0.0)) coincident(a, b);
             if constexpr (D == 2) {
               batch.wa[0][j] = particles.w[a];
               batch.wb[0][j] = particles.w[b];
@@ -548,8 +551,24 @@ class dem_system {
             Law::template load<D>(law, j, p, pairs_.state[e]);
           }
           evaluate_pair_batch<Law>(batch, law);
+          // Candidates are sorted by a: the force and torque on a are summed in registers
+          // over its run of pairs (nothing else touches a meanwhile, so the sum and its order
+          // are those of adding them one by one to the store).
+          index run = no_index;
+          vec<D> fa = vec<D>::Zero();
+          angular<D> ta_sum = dimension<D>::zero_angular();
           for (std::size_t j = 0; j < hits; ++j) {
             const std::size_t e = hit[j];
+            const index a = pa[e], b = pb[e];
+            if (a != run) {
+              if (run != no_index) {
+                particles.f[run] = fa;
+                particles.torque[run] = ta_sum;
+              }
+              run = a;
+              fa = particles.f[a];
+              ta_sum = particles.torque[a];
+            }
             // The force is taken from the lanes, not read back from the record just written
             // (a load from the upper half of a wide store stalls its forwarding).
             vec<D> force;
@@ -568,7 +587,18 @@ class dem_system {
                 tb[c] = batch.torque_b[c][j];
               }
             }
-            deliver(e, force, ta, tb);
+            if (pairs_.cross[e]) {
+              pairs_.torque_b[e] = tb;
+            } else {
+              particles.f[b] += force;
+              particles.torque[b] += tb;
+            }
+            fa += -force;
+            ta_sum += ta;
+          }
+          if (run != no_index) {
+            particles.f[run] = fa;
+            particles.torque[run] = ta_sum;
           }
         } else {
           for (std::size_t e = lo; e < hi; ++e) {
