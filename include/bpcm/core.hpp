@@ -9,5 +9,6 @@
 #include "bpcm/core/dimension.hpp"
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/mesh.hpp"
+#include "bpcm/core/morton.hpp"
 #include "bpcm/core/types.hpp"
 #include "bpcm/core/voigt.hpp"

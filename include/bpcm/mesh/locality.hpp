@@ -25,8 +25,8 @@
 
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/mesh.hpp"
+#include "bpcm/core/morton.hpp"
 #include "bpcm/core/types.hpp"
-#include "bpcm/solve/spatial_sort.hpp"
 
 namespace bpcm {
 
