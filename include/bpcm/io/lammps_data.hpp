@@ -7,7 +7,9 @@
 /// `zlo zhi` (orthogonal boxes only), and the sections `Atoms` (id type diameter density x y z
 /// [ix iy iz]) and `Velocities` (id vx vy vz wx wy wz). Anything else is rejected with the file
 /// and line, rather than silently ignored. Atoms are returned in file order with their ids.
-/// LAMMPS's `density` is mass per volume in 3D and mass per area in 2D.
+/// LAMMPS's `density` is the mass over the sphere's volume (4/3)π r³, in 2D as well: LAMMPS
+/// (29 Sep 2021) keeps a sphere's mass for discs and writes m / ((4/3)π r³) even for particles
+/// given `set density/disc` (docs/performance.md, "2D race").
 
 #include <algorithm>
 #include <array>
