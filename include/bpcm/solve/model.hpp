@@ -46,6 +46,7 @@
 #include "bpcm/detect/particle_block.hpp"
 #include "bpcm/detect/particle_pair.hpp"
 #include "bpcm/detect/pocm.hpp"
+#include "bpcm/detect/verlet.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/law/contact_stiffness.hpp"
 #include "bpcm/particle/particle_store.hpp"
@@ -88,10 +89,16 @@ struct model_settings {
   double contact_safety = 0.2;       ///< fraction of the contact spring limit
   double semi_spring_indent = 0.05;  ///< η: semi-springs sit at v + η(c − v)
   double block_penalty = 1.0;        ///< κ in k_n = κ E/h for block–block springs
-  bool lock_rotation = false;        ///< particles translate only
-  bool replacement = true;           ///< delete failed elements and generate particles
-  bool bond_new_contacts = true;     ///< first contacts of generated particles are bonded
-  int retime_interval = 100;         ///< steps between re-estimates of the stable step
+  /// Verlet skin (m) of the broad phase: candidates found with margin tolerance + skin are
+  /// reused until a particle, a block node or a semi-spring point moved more than skin/2, and
+  /// cut down every step to the exact candidates of a fresh broad phase (detect/verlet.hpp), so
+  /// it changes the speed only, never a result. 0: a full broad phase every step. Worth it when
+  /// things move slowly against the particle size: about a quarter of the mean radius.
+  double verlet_skin = 0.0;
+  bool lock_rotation = false;     ///< particles translate only
+  bool replacement = true;        ///< delete failed elements and generate particles
+  bool bond_new_contacts = true;  ///< first contacts of generated particles are bonded
+  int retime_interval = 100;      ///< steps between re-estimates of the stable step
 };
 
 /// What one replacement did (for monitors and tests).
@@ -425,6 +432,10 @@ class model {
       e += 0.5 * blocks.nodes.m[i] * blocks.nodes.v[i].squaredNorm();
     return e;
   }
+  /// Broad-phase runs so far for the particles (one per detection without a Verlet skin) and
+  /// for the block semi-springs.
+  long long particle_broad_phase_runs() const { return particle_cache_.rebuilds; }
+  long long spring_broad_phase_runs() const { return spring_cache_.rebuilds; }
   index live_elements() const {
     index n = 0;
     for (auto a : blocks.elements.alive) n += a ? 1 : 0;
@@ -433,6 +444,14 @@ class model {
 
  private:
   // ---- detection ----
+
+  /// Broad-phase candidates kept between rebuilds of the Verlet skin.
+  struct candidate_cache {
+    candidate_pairs<D> pairs;   ///< found with margin + skin
+    std::vector<double> radii;  ///< the radii they were found with
+    std::vector<aabb<D>> boxes;
+    long long rebuilds = 0;  ///< broad-phase runs so far
+  };
 
   void refresh_topology() {
     // Facets a replacement freed: those new since the last refresh (ids cell·(D+1) + local side).
@@ -505,12 +524,62 @@ class model {
     return facets_[f].cell * (D + 1) + static_cast<index>(facet_local_[f]);
   }
 
+  /// The candidates a fresh `broad.find(centres, radii, boxes_, margin, out)` gives, through
+  /// the Verlet skin (settings.verlet_skin > 0): `cache` holds the candidates found with margin
+  /// + skin where `skin` last recorded the centres and block nodes; while none of them has moved
+  /// more than skin/2 (and the radii and facets are those of the cache) every pair that the box
+  /// test at `margin` passes now is in the cache (detect/verlet.hpp), so keeping the cached pairs
+  /// that pass it gives exactly the broad phase's list, in its sorted order. The narrow phase
+  /// and everything after it therefore see the same candidates whatever the skin.
+  void find_candidates(broad_phase_type& broad, verlet_skin<D>& skin, candidate_cache& cache,
+                       span_of<vec<D>> centres, span_of<double> radii, double margin,
+                       candidate_pairs<D>& out) {
+    const double s = settings.verlet_skin;
+    require(std::isfinite(s) && s >= 0.0, "model: verlet_skin must be >= 0, got ", s);
+    if (s == 0.0) {
+      broad.find(centres, radii, span_of<aabb<D>>(boxes_), margin, out);
+      ++cache.rebuilds;
+      return;
+    }
+    if (skin.skin() != s) skin = verlet_skin<D>(s);
+    if (skin.needs_rebuild(centres, span_of<vec<D>>(blocks.nodes.x)) ||
+        !std::equal(radii.begin(), radii.end(), cache.radii.begin(), cache.radii.end())) {
+      broad.find(centres, radii, span_of<aabb<D>>(boxes_), skin.margin(margin), cache.pairs);
+      skin.rebuilt(centres, span_of<vec<D>>(blocks.nodes.x));
+      cache.radii.assign(radii.begin(), radii.end());
+      ++cache.rebuilds;
+    }
+    // The box test of the broad-phase contract (detect/candidates.hpp) at the current positions.
+    cache.boxes.resize(centres.size());
+    for (std::size_t i = 0; i < centres.size(); ++i)
+      cache.boxes[i] = particle_box<D>(centres[i], radii[i], margin);
+    out.clear();
+    for (const auto& [a, b] : cache.pairs.particle_particle)
+      if (cache.boxes[a].overlaps(cache.boxes[b])) out.particle_particle.emplace_back(a, b);
+    for (const auto& [a, f] : cache.pairs.particle_facet)
+      if (cache.boxes[a].overlaps(boxes_[f])) out.particle_facet.emplace_back(a, f);
+  }
+
+  /// Whether facets_ is the facet list the candidate caches were built on (a replacement, or
+  /// a checkpoint read into this model, changes it); if not, both caches are rebuilt.
+  void check_cached_facets() {
+    const bool same = std::equal(facets_.begin(), facets_.end(), cached_facets_.begin(),
+                                 cached_facets_.end(), [](const facet<D>& x, const facet<D>& y) {
+                                   return x.cell == y.cell && x.nodes == y.nodes;
+                                 });
+    if (same) return;
+    particle_skin_.invalidate();
+    spring_skin_.invalidate();
+    cached_facets_ = facets_;
+  }
+
   void detect() {
     if (topology_changed_) refresh_topology();
     const double tol = settings.contact_tolerance;
     facet_boxes<D>(blocks.nodes.x, facets_, boxes_);
-    broad_.find(span_of<vec<D>>(particles.x), span_of<double>(particles.r),
-                span_of<aabb<D>>(boxes_), tol, candidates_);
+    if (settings.verlet_skin > 0.0) check_cached_facets();
+    find_candidates(broad_, particle_skin_, particle_cache_, span_of<vec<D>>(particles.x),
+                    span_of<double>(particles.r), tol, candidates_);
     particle_pair_contacts<D>(particles.x, particles.r, candidates_.particle_particle, tol, pairs_);
     particle_block_contacts<D>(particles.x, particles.r, blocks.nodes.x, facets_,
                                candidates_.particle_facet, tol, block_hits_);
@@ -521,6 +590,11 @@ class model {
                            pc.hit.point,
                            -pc.hit.gap});
     if constexpr (bonding_contact_law<contact_law_type, D>) add_intact_bonds();
+    // Key order by merging sorted runs instead of sorting: the pairs come in candidate order,
+    // sorted by (a, b), and the intact bonds after them sorted too; the particle–block
+    // contacts come sorted by (particle, facet) and need sorting by cell only within a
+    // particle. Keys are unique, so the merged order is the one std::sort gives.
+    block_run_.clear();
     for (const auto& bc : block_hits_) {
       particle_contact c{{bc.particle, bc.cell, contact_kind::particle_block},
                          bc.hit.normal,
@@ -530,13 +604,38 @@ class model {
       c.weights = bc.hit.weights;
       c.node_count = bc.hit.node_count;
       c.facet = bc.facet;
-      contacts_.push_back(c);
+      block_run_.push_back(c);
     }
-    std::sort(contacts_.begin(), contacts_.end(),
-              [](const particle_contact& x, const particle_contact& y) { return x.key < y.key; });
+    const auto by_key = [](const particle_contact& x, const particle_contact& y) {
+      return x.key < y.key;
+    };
+    for (std::size_t begin = 0; begin < block_run_.size();) {
+      std::size_t end = begin + 1;
+      while (end < block_run_.size() && block_run_[end].key.a == block_run_[begin].key.a) ++end;
+      if (end - begin > 1)
+        std::sort(block_run_.begin() + static_cast<std::ptrdiff_t>(begin),
+                  block_run_.begin() + static_cast<std::ptrdiff_t>(end), by_key);
+      begin = end;
+    }
+    if (contacts_.size() > pairs_.size()) {  // bonds were appended
+      const auto pairs_end = contacts_.begin() + static_cast<std::ptrdiff_t>(pairs_.size());
+      merged_.resize(contacts_.size());
+      std::merge(contacts_.begin(), pairs_end, pairs_end, contacts_.end(), merged_.begin(), by_key);
+      contacts_.swap(merged_);
+    }
+    merged_.resize(contacts_.size() + block_run_.size());
+    std::merge(contacts_.begin(), contacts_.end(), block_run_.begin(), block_run_.end(),
+               merged_.begin(), by_key);
+    contacts_.swap(merged_);
+    // A broad phase that broke its contract (unsorted candidates) still gets the key order.
+    if (!std::is_sorted(contacts_.begin(), contacts_.end(), by_key))
+      std::sort(contacts_.begin(), contacts_.end(), by_key);
     keys_.clear();
     for (const auto& c : contacts_) keys_.push_back(c.key);
-    particle_history_.merge(keys_);
+    // An unchanged key list keeps every state where it is: merging would copy them in place.
+    if (!std::equal(keys_.begin(), keys_.end(), particle_history_.keys().begin(),
+                    particle_history_.keys().end()))
+      particle_history_.merge(keys_);
     if (!pending_stress_.empty()) initialise_generated_contacts();
     for (std::size_t i = 0; i < contacts_.size(); ++i) {
       const particle_contact& c = contacts_[i];
@@ -554,19 +653,19 @@ class model {
   }
 
   /// Bonded pairs that geometry no longer finds (apart but still held).
+  /// The detected pairs (contacts_ so far) and the history are both in key order, so one walk
+  /// finds which bonds the geometry missed; they are appended in key order.
   void add_intact_bonds() {
     const std::size_t detected = contacts_.size();
     const auto keys = particle_history_.keys();
+    std::size_t at = 0;
     for (std::size_t h = 0; h < keys.size(); ++h) {
       const contact_key& key = keys[h];
       if (key.kind != contact_kind::particle_particle) continue;
       if (!contact_law_type::template intact<D>(particle_history_.state(static_cast<index>(h))))
         continue;
-      const auto end = contacts_.begin() + static_cast<std::ptrdiff_t>(detected);
-      const auto it = std::lower_bound(
-          contacts_.begin(), end, key,
-          [](const particle_contact& c, const contact_key& k) { return c.key < k; });
-      if (it != end && it->key == key) continue;
+      while (at < detected && contacts_[at].key < key) ++at;
+      if (at < detected && contacts_[at].key == key) continue;
       const vec<D> d = particles.x[key.b] - particles.x[key.a];
       const double dist = d.norm();
       require(dist > 0.0, "bonded particles ", key.a, " and ", key.b, " have coincident centres");
@@ -723,8 +822,8 @@ class model {
       spring_r_[s] = 0.5 * std::pow(springs_[s].area * D, 1.0 / std::max(D - 1, 1));
     }
     const double reach = std::max(settings.contact_tolerance, 0.0);
-    spring_broad_.find(span_of<vec<D>>(spring_x_), span_of<double>(spring_r_),
-                       span_of<aabb<D>>(boxes_), reach, spring_candidates_);
+    find_candidates(spring_broad_, spring_skin_, spring_cache_, span_of<vec<D>>(spring_x_),
+                    span_of<double>(spring_r_), reach, spring_candidates_);
     semi_spring_contacts<D>(blocks.nodes.x, facets_, cell_body_, springs_,
                             spring_candidates_.particle_facet, settings.contact_tolerance,
                             std::numeric_limits<double>::infinity(), block_contacts_);
@@ -1009,9 +1108,14 @@ class model {
   std::vector<aabb<D>> boxes_;
   broad_phase_type broad_, spring_broad_;
   candidate_pairs<D> candidates_, spring_candidates_;
+  // The Verlet skin's caches (find_candidates). They change no result, so a checkpoint need
+  // not hold them: a model read from one rebuilds them at its first detection.
+  verlet_skin<D> particle_skin_, spring_skin_;
+  candidate_cache particle_cache_, spring_cache_;
+  std::vector<facet<D>> cached_facets_;
   std::vector<particle_pair_contact<D>> pairs_;
   std::vector<particle_block_contact<D>> block_hits_;
-  std::vector<particle_contact> contacts_;
+  std::vector<particle_contact> contacts_, block_run_, merged_;
   std::vector<contact_key> keys_, block_keys_;
   std::vector<contact_force<D>> forces_;
   contact_history<state> particle_history_, block_history_;
