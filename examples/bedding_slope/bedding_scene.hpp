@@ -146,6 +146,15 @@ scene build(model<D>& m, const geometry& g) {
   m.set_contact(rock, bed, bpcm::brittle_mohr_coulomb::particle_block(rock_c, interface_c));
   m.set_contact(bed, bed, bpcm::brittle_mohr_coulomb::from(interface_c));
   m.generation_params.count = g.particles_per_block;
+  // Verlet skin (speed only, model_settings): a quarter of the radius of a particle holding an
+  // equal share of a slide-body element, the size of the particles replacement makes.
+  const auto& slide = m.blocks.bodies[s.body];
+  double volume = 0.0;
+  for (auto e = slide.first_element; e < slide.first_element + slide.element_count; ++e)
+    volume += m.blocks.elements.volume0[e];
+  const double share = volume / static_cast<double>(slide.element_count * g.particles_per_block);
+  const double ball = D == 2 ? std::numbers::pi : 4.0 * std::numbers::pi / 3.0;
+  m.settings.verlet_skin = 0.25 * std::pow(share / ball, 1.0 / D);
   vec<D> gravity = vec<D>::Zero();
   gravity[1] = -9.81;
   m.set_gravity(gravity);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -202,10 +203,13 @@ std::pair<double, double> run(Model& m, const std::string& name, const options& 
     report(bar, s.time, t_end, s.step_count, static_cast<long long>(s.particles.size()));
   };
   // The checkpoint observer comes last: it saves the cursors of this step's outputs.
+  const long long steps0 = m.step_count, broad0 = m.particle_broad_phase_runs();
+  const auto wall0 = std::chrono::steady_clock::now();
   m.run_until(t_end, bonds, bpcm::every(frame_interval, frames, frame_start),
               bpcm::every(monitor_interval, globals, monitor_start),
               bpcm::every(monitor_interval, monitor, monitor_start), show_progress,
               examples::checkpoints(o.restart, o.out, name, cursors));
+  const std::chrono::duration<double> wall = std::chrono::steady_clock::now() - wall0;
   bar.finish(m.time, t_end, m.step_count, static_cast<long long>(m.particles.size()));
   require_finite(m);
   const double mass1 = m.total_mass();
@@ -217,6 +221,13 @@ std::pair<double, double> run(Model& m, const std::string& name, const options& 
       std::fprintf(stderr, "%s: the PNGs were not made (needs /usr/bin/python3 with matplotlib)\n",
                    name.c_str());
   }
+  // Throughput of the stepping loop alone (frames and monitors included, settling and the
+  // scene's construction not).
+  const long long steps = m.step_count - steps0;
+  std::printf("steps=%lld wall=%.3f s steps_per_s=%.4g time_step=%.4g s broad_phase_runs=%lld\n",
+              steps, wall.count(),
+              wall.count() > 0.0 ? static_cast<double>(steps) / wall.count() : 0.0, m.time_step(),
+              m.particle_broad_phase_runs() - broad0);
   std::printf("frames=%zu pvd=%s\n", frames.frames(), frames.pvd().string().c_str());
   std::printf("mass_initial=%.17g mass_final=%.17g relative_mass_change=%.3g\n", mass0, mass1,
               std::abs(mass1 - mass0) / mass0);

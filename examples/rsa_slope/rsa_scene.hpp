@@ -52,6 +52,9 @@ struct geometry {
   /// property: 0.1 in the small case keeps the rock-on-bed springs from setting the time step.
   double block_penalty = 1.0;
   double porosity = 0.2;  ///< of the soil packing
+  /// false: bed and blocks only, for a model that a checkpoint is about to fill (the packing of
+  /// the paper's scene takes minutes and the checkpoint holds the particles anyway).
+  bool soil = true;
 };
 
 /// The small case: H = 30 m, 3 blocks of 4 tri3, 800 particles (mean radius ≈ 0.33 m).
@@ -150,6 +153,22 @@ inline scene build(model& m, const geometry& g) {
     s.monitors.push_back({names[k], best});
   }
 
+  bpcm::contact_material soil_c{0.1e9, 0.3, 20.0, 10e3, 10e3};
+  bpcm::contact_material rock_c{10e9, 0.25, 20.0, 0.0, 0.0};
+  // The sliding surface: soil on rock with the soil's friction and no bond.
+  bpcm::contact_material bed_c{10e9, 0.25, 20.0, 0.0, 0.0};
+  m.set_contact(soil, soil, bpcm::brittle_mohr_coulomb::particle_particle(soil_c, soil_c));
+  m.set_contact(soil, rock, bpcm::brittle_mohr_coulomb::particle_block(soil_c, rock_c));
+  m.set_contact(soil, bed, bpcm::brittle_mohr_coulomb::particle_block(soil_c, bed_c));
+  // Block–block (rock on bed, rock on rock): semi-springs with the rock's stiffness.
+  m.set_contact(rock, rock, bpcm::brittle_mohr_coulomb::from(rock_c));
+  m.set_contact(rock, bed, bpcm::brittle_mohr_coulomb::from(rock_c));
+  m.set_contact(bed, bed, bpcm::brittle_mohr_coulomb::from(bed_c));
+  m.set_gravity(vec<2>(0, -9.81));
+  m.settings.replacement = false;  // elastic blocks do not fail
+  m.settings.block_penalty = g.block_penalty;
+  if (!g.soil) return s;
+
   // Soil (§4.3): ρ 2000, E 0.1 GPa, ν 0.3, c 10 kPa, T 10 kPa, φ 20°, bonded particles.
   bpcm::polygon_region region;
   region.outer = {at(0, 1), at(l1, 0), at(toe, 0), at(0, top)};
@@ -163,23 +182,12 @@ inline scene build(model& m, const geometry& g) {
   for (std::size_t i = 0; i < pack.centres.size(); ++i)
     m.add_particle(pack.centres[i], pack.radii[i], 2000.0, soil);
 
-  bpcm::contact_material soil_c{0.1e9, 0.3, 20.0, 10e3, 10e3};
-  bpcm::contact_material rock_c{10e9, 0.25, 20.0, 0.0, 0.0};
-  // The sliding surface: soil on rock with the soil's friction and no bond.
-  bpcm::contact_material bed_c{10e9, 0.25, 20.0, 0.0, 0.0};
-  m.set_contact(soil, soil, bpcm::brittle_mohr_coulomb::particle_particle(soil_c, soil_c));
-  m.set_contact(soil, rock, bpcm::brittle_mohr_coulomb::particle_block(soil_c, rock_c));
-  m.set_contact(soil, bed, bpcm::brittle_mohr_coulomb::particle_block(soil_c, bed_c));
-  // Block–block (rock on bed, rock on rock): semi-springs with the rock's stiffness.
-  m.set_contact(rock, rock, bpcm::brittle_mohr_coulomb::from(rock_c));
-  m.set_contact(rock, bed, bpcm::brittle_mohr_coulomb::from(rock_c));
-  m.set_contact(bed, bed, bpcm::brittle_mohr_coulomb::from(bed_c));
   bpcm::pocm broad;
   for (const auto& [i, j] : pack.touching_pairs(broad, 0.05)) m.bond(i, j);
   s.bonds = m.particle_history().size();
-  m.set_gravity(vec<2>(0, -9.81));
-  m.settings.replacement = false;  // elastic blocks do not fail
-  m.settings.block_penalty = g.block_penalty;
+  // Broad-phase candidates reused until something moved an eighth of a mean radius (a skin of
+  // a quarter radius): speed only, the contacts found are the same (model_settings).
+  m.settings.verlet_skin = 0.25 * s.mean_radius;
   return s;
 }
 
