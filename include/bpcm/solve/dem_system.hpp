@@ -485,6 +485,17 @@ class dem_system {
       particles.f[q] = particles.fixed[q] ? vec<D>::Zero() : (particles.m[q] * gravity).eval();
       particles.torque[q] = dimension<D>::zero_angular();
     }
+    // The batched pass reads centre and radius of both particles of every candidate: one
+    // packed record per particle (one cache line instead of two), copied once per step.
+    if constexpr (batched) {
+      centre_radius_.resize(static_cast<std::size_t>(np));
+      BPCM_PARALLEL_FOR(np)
+      for (index q = 0; q < np; ++q) {
+        centre_radius_[static_cast<std::size_t>(q)].template head<D>() = x[q];
+        centre_radius_[static_cast<std::size_t>(q)][D] = r[q];
+      }
+    }
+    const packed_ball* cr = centre_radius_.data();
     const auto chunks = static_cast<std::ptrdiff_t>(pairs_.chunk_begin.size()) - 1;
     BPCM_PARALLEL_FOR(static_cast<std::ptrdiff_t>(ne))
     for (std::ptrdiff_t c = 0; c < chunks; ++c)
@@ -503,8 +514,9 @@ class dem_system {
           std::array<std::uint8_t, pair_block> touch;
           for (std::size_t e = lo; e < hi; ++e) {
             const index a = pa[e], b = pb[e];
-            const vec<D> d = (x[b] + image_.shift[image[e]]) - x[a];
-            const double reach = r[a] + r[b] + tol;
+            const vec<D> d =
+                (cr[b].template head<D>() + image_.shift[image[e]]) - cr[a].template head<D>();
+            const double reach = cr[a][D] + cr[b][D] + tol;
             touch[e - lo] = d.squaredNorm() <= reach * reach;
           }
           for (std::size_t e = lo; e < hi; ++e) {
@@ -521,7 +533,8 @@ class dem_system {
             const index a = pa[e], b = pb[e];
             const params& p =
                 single ? table_[0] : contact_params(particles.material[a], particles.material[b]);
-            const vec<D> d = (x[b] + image_.shift[image[e]]) - x[a];
+            const vec<D> d =
+                (cr[b].template head<D>() + image_.shift[image[e]]) - cr[a].template head<D>();
             if (!(d.squaredNorm() > 0.0)) coincident(a, b);
             for (int c = 0; c < D; ++c) {
               batch.d[c][j] = d[c];
@@ -536,8 +549,8 @@ class dem_system {
                 batch.wb[c][j] = particles.w[b][c];
               }
             }
-            batch.ra[j] = r[a];
-            batch.rb[j] = r[b];
+            batch.ra[j] = cr[a][D];
+            batch.rb[j] = cr[b][D];
             batch.mass[j] = pairs_.reduced_mass[e];
             batch.cn[j] = 0.0;
             if constexpr (contact_damping_policy<Damp>) {
@@ -1003,6 +1016,8 @@ class dem_system {
   contact_history<state> block_history_;
   contact_history<state> pending_bonds_;
   std::vector<vec<D>> x_step_;  // positions of the last contact evaluation (for the views)
+  using packed_ball = Eigen::Matrix<double, D + 1, 1>;
+  std::vector<packed_ball> centre_radius_;  // x and r of every particle, packed (pair_forces)
   mutable long view_version_ = -1;
   mutable std::vector<active_contact<D>> view_contacts_;
   mutable std::vector<contact_force<D>> view_forces_;
