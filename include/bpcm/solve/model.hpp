@@ -560,6 +560,14 @@ class model {
       if (cache.boxes[a].overlaps(boxes_[f])) out.particle_facet.emplace_back(a, f);
   }
 
+  /// contact_key's order, (a, b, kind) lexicographically, written out: the defaulted <=> was
+  /// left out of line by GCC and its calls took 5 % of a step in the merges.
+  static bool key_less(const contact_key& x, const contact_key& y) {
+    if (x.a != y.a) return x.a < y.a;
+    if (x.b != y.b) return x.b < y.b;
+    return x.kind < y.kind;
+  }
+
   /// Whether facets_ is the facet list the candidate caches were built on (a replacement, or
   /// a checkpoint read into this model, changes it); if not, both caches are rebuilt.
   void check_cached_facets() {
@@ -607,7 +615,7 @@ class model {
       block_run_.push_back(c);
     }
     const auto by_key = [](const particle_contact& x, const particle_contact& y) {
-      return x.key < y.key;
+      return key_less(x.key, y.key);
     };
     for (std::size_t begin = 0; begin < block_run_.size();) {
       std::size_t end = begin + 1;
@@ -664,7 +672,7 @@ class model {
       if (key.kind != contact_kind::particle_particle) continue;
       if (!contact_law_type::template intact<D>(particle_history_.state(static_cast<index>(h))))
         continue;
-      while (at < detected && contacts_[at].key < key) ++at;
+      while (at < detected && key_less(contacts_[at].key, key)) ++at;
       if (at < detected && contacts_[at].key == key) continue;
       const vec<D> d = particles.x[key.b] - particles.x[key.a];
       const double dist = d.norm();
