@@ -115,7 +115,8 @@ TEST_CASE("a periodic box shorter than two interaction reaches is rejected") {
 }
 
 TEST_CASE("a 5,000-sphere periodic run with a frozen base is bit-identical on 1 and 2 threads") {
-  auto run = [](int threads) {
+  // Small thread chunks, so that many pairs cross from one chunk to the next.
+  auto run = [](int threads, std::size_t pairs_per_chunk = 1024) {
 #if defined(_OPENMP)
     omp_set_num_threads(threads);
 #else
@@ -139,6 +140,7 @@ TEST_CASE("a 5,000-sphere periodic run with a frozen base is bit-identical on 1 
         }
     sys.gravity = vec<3>(0.43837115, 0.0, -0.89879405);
     sys.skin = verlet_skin<3>(0.1);
+    sys.pairs_per_chunk = pairs_per_chunk;
     sys.set_time_step(1e-4, true);
     for (int s = 0; s < 30; ++s) sys.step();
     return sys;
@@ -150,6 +152,7 @@ TEST_CASE("a 5,000-sphere periodic run with a frozen base is bit-identical on 1 
   CHECK(omp_get_max_threads() == 2);
 #endif
   REQUIRE(one.particles.size() == 5000);
+  CHECK(one.pair_chunks() > 8);
   CHECK(one.contacts().size() > 5000);  // a dense contact network, across the periodic faces too
   bool across = false;
   for (const auto& c : one.contacts()) across = across || c.shift.norm() > 0.0;
@@ -159,4 +162,15 @@ TEST_CASE("a 5,000-sphere periodic run with a frozen base is bit-identical on 1 
   CHECK(one.particles.w == two.particles.w);
   CHECK(one.particles.f == two.particles.f);
   CHECK(one.particles.torque == two.particles.torque);
+  // One chunk (every pair added to both particles at once) against many: the same motion up
+  // to the order of some force sums.
+  const auto whole = run(1, std::size_t{1} << 30);
+  CHECK(whole.pair_chunks() == 1);
+  double dx = 0.0, dv = 0.0;
+  for (bpcm::index i = 0; i < whole.particles.size(); ++i) {
+    dx = std::max(dx, (whole.particles.x[i] - one.particles.x[i]).norm());
+    dv = std::max(dv, (whole.particles.v[i] - one.particles.v[i]).norm());
+  }
+  CHECK(dx < 1e-12);
+  CHECK(dv < 1e-9);
 }

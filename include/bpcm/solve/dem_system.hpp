@@ -100,6 +100,10 @@ class dem_system {
   /// Verlet rebuild, the first one included; 0: never. Sorting renumbers the particles:
   /// particle_ids() says which particle (by its index when added) sits in each slot.
   long sort_every = 0;
+  /// Work unit of the threads: the particles are cut into chunks of about this many candidate
+  /// pairs (solve/pair_contact_list.hpp). The chunks do not depend on the thread count, so
+  /// neither do the results; a different value reorders some force sums (round-off only).
+  std::size_t pairs_per_chunk = 32768;
   /// Periodic axes for particles (none by default); set before the first step.
   periodic_box<D> box;
   double time = 0.0;
@@ -337,6 +341,8 @@ class dem_system {
   const std::vector<facet<D>>& facets() const { return facets_; }
   /// Number of Verlet candidate pairs (touching or not) of the last rebuild.
   std::size_t candidate_count() const { return pairs_.size(); }
+  /// Number of thread work chunks of the last rebuild.
+  std::size_t pair_chunks() const { return pairs_.chunk_begin.size() - 1; }
   /// Number of broad-phase rebuilds so far.
   long rebuilds() const { return rebuilds_; }
   /// Number of spatial sorts so far.
@@ -497,7 +503,7 @@ class dem_system {
     }
     const packed_ball* cr = centre_radius_.data();
     const auto chunks = static_cast<std::ptrdiff_t>(pairs_.chunk_begin.size()) - 1;
-    BPCM_PARALLEL_FOR(static_cast<std::ptrdiff_t>(ne))
+    BPCM_PARALLEL_FOR_DYNAMIC(static_cast<std::ptrdiff_t>(ne))
     for (std::ptrdiff_t c = 0; c < chunks; ++c)
       for (std::size_t lo = pairs_.chunk_begin[static_cast<std::size_t>(c)],
                        end = pairs_.chunk_begin[static_cast<std::size_t>(c) + 1];
@@ -799,7 +805,7 @@ class dem_system {
     }
     pending_bonds_.clear();
     std::swap(pairs_, spare_);
-    pairs_.index_by_chunk(static_cast<std::size_t>(particles.size()));
+    pairs_.index_by_chunk(static_cast<std::size_t>(particles.size()), pairs_per_chunk);
     pairs_.reset_step_arrays();
     ++rebuilds_;
   }

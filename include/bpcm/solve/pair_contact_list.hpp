@@ -62,13 +62,14 @@ struct pair_contact_list {
   std::vector<std::uint8_t> image;   ///< periodic image of b (periodic_image_table code)
   std::vector<double> reduced_mass;  ///< m* (the free particle's mass against a frozen one)
   std::vector<State> state;          ///< contact state, fresh while out of contact
-  /// Particles are taken in fixed chunks of `chunk` consecutive indices (independent of the
-  /// thread count). A pair whose two particles lie in one chunk is "internal": the chunk's
-  /// thread adds its force to both. A "cross" pair (b in a later chunk) adds to a at once and
-  /// leaves its force on b in its slot, which b gathers after all chunks are done.
-  static constexpr index chunk = 4096;
+  /// Particles are taken in chunks of consecutive indices, cut where about `pairs_per_chunk`
+  /// candidates have been counted (so the chunks carry equal work, and their bounds depend on
+  /// the candidate list only, never on the thread count). A pair whose two particles lie in one
+  /// chunk is "internal": the chunk's thread adds its force to both. A "cross" pair (b in a
+  /// later chunk) adds to a at once and leaves its force on b in its slot, which b gathers
+  /// after all chunks are done.
   std::vector<std::uint8_t> cross;       ///< b lies in a later chunk than a
-  std::vector<std::size_t> chunk_begin;  ///< first candidate of every chunk (a in the chunk)
+  std::vector<std::size_t> chunk_begin;  ///< first candidate of every chunk, then size()
   std::vector<index> offset, entries;    ///< CSR: the cross pairs of every particle b, ascending
 
   std::vector<std::uint8_t> active;  ///< in contact at the last step (carried with the state)
@@ -94,20 +95,26 @@ struct pair_contact_list {
 
   /// Chunks, cross flags and the CSR lists of the cross pairs of every particle, ascending:
   /// the order of every particle's sum is then independent of the thread count.
-  void index_by_chunk(std::size_t particles) {
+  void index_by_chunk(std::size_t particles, std::size_t pairs_per_chunk) {
+    require(pairs_per_chunk > 0, "pairs per chunk must be positive, got ", pairs_per_chunk);
     const std::size_t n = size();
-    const std::size_t chunks = (particles + chunk - 1) / static_cast<std::size_t>(chunk);
-    chunk_begin.assign(chunks + 1, n);
+    chunk_begin.assign(1, 0);
     cross.resize(n);
     offset.assign(particles + 1, 0);
-    std::size_t c = 0;
-    for (std::size_t e = 0; e < n; ++e) {
-      const auto ca = static_cast<std::size_t>(a[e] / chunk);
-      while (c <= ca) chunk_begin[c++] = e;  // a ascending: the chunks start in order
-      cross[e] = static_cast<std::uint8_t>(b[e] / chunk != a[e] / chunk);
-      if (cross[e]) ++offset[static_cast<std::size_t>(b[e]) + 1];
+    // Chunk bounds: a new chunk starts at the first candidate of a new particle a once the
+    // current chunk holds pairs_per_chunk candidates. end_particle: first particle of the next.
+    std::size_t first = 0;
+    while (first < n) {
+      std::size_t stop = std::min(n, first + pairs_per_chunk);
+      while (stop < n && a[stop] == a[stop - 1]) ++stop;
+      const index end_particle = stop < n ? a[stop] : static_cast<index>(particles);
+      for (std::size_t k = first; k < stop; ++k) {
+        cross[k] = static_cast<std::uint8_t>(b[k] >= end_particle);
+        if (cross[k]) ++offset[static_cast<std::size_t>(b[k]) + 1];
+      }
+      chunk_begin.push_back(stop);
+      first = stop;
     }
-    for (; c < chunks; ++c) chunk_begin[c] = n;
     for (std::size_t i = 1; i <= particles; ++i) offset[i] += offset[i - 1];
     entries.resize(static_cast<std::size_t>(offset[particles]));
     fill_.assign(offset.begin(), offset.end() - 1);

@@ -14,8 +14,12 @@
 /// oversubscribed machine).
 #define BPCM_PARALLEL_FOR(n) \
   BPCM_PRAGMA(omp parallel for schedule(static) if ((n) >= ::bpcm::parallel_min_iterations))
+/// The same with the iterations handed out one at a time (iterations of unequal cost).
+#define BPCM_PARALLEL_FOR_DYNAMIC(n) \
+  BPCM_PRAGMA(omp parallel for schedule(dynamic, 1) if ((n) >= ::bpcm::parallel_min_iterations))
 #else
 #define BPCM_PARALLEL_FOR(n)
+#define BPCM_PARALLEL_FOR_DYNAMIC(n)
 #endif
 
 namespace bpcm {
