@@ -1,6 +1,6 @@
 // The energy budget of the bedding rock slope (examples/bedding_slope, seed paper §4.4), 2D
 // small scale: solve/energy.hpp observes the slide and its break-up into particles and writes
-// the budget as CSV (scripts/plot_energy_budget_terms.py draws it; docs/reliability.md).
+// the budget as CSV (scripts/plot_energy_budget.py draws it; docs/reliability.md).
 //
 //   bedding_energy [--time SECONDS] [--particles N] [--every N] [--csv FILE]
 //
