@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include "approx.hpp"
+#include "model_config.hpp"
 
 #include <bpcm/block.hpp>
 #include <bpcm/law.hpp>
@@ -12,15 +13,8 @@
 using namespace bpcm;
 
 namespace {
-/// One configuration template for the tests: dimension, block law, generation strategy.
 template <int Dim, class BlockLaw, class Generation>
-struct config {
-  static constexpr int dim = Dim;
-  using element = std::conditional_t<Dim == 2, tri3, tet4>;
-  using block_law = BlockLaw;
-  using contact_law = brittle_mohr_coulomb;
-  using generation = Generation;
-};
+using config = test::model_config<Dim, BlockLaw, Generation>;
 using soft_2d = config<2, mohr_coulomb_softening, single_particle>;
 using cluster_3d = config<3, mohr_coulomb_softening, random_cluster>;
 using elastic_2d = config<2, linear_elastic, single_particle>;
@@ -29,12 +23,7 @@ using cluster_elastic_3d = config<3, linear_elastic, random_cluster>;
 
 template <int D>
 block_material<mohr_coulomb_softening> rock() {
-  mohr_coulomb_softening::properties p;
-  p.elastic = elastic_moduli::from_young_poisson(1e9, 0.25);
-  p.cohesion = 1e6;
-  p.tension = 1e6;
-  p.friction_deg = 30;
-  return {2500.0, mohr_coulomb_softening::params(p)};
+  return test::softening_rock(1e9, 1e6);
 }
 
 contact_material rock_contacts() {

@@ -4,6 +4,8 @@
 // broad phase runs less often.
 #include <doctest/doctest.h>
 
+#include "model_config.hpp"
+
 #include <bpcm/block.hpp>
 #include <bpcm/law.hpp>
 #include <bpcm/mesh/structured.hpp>
@@ -14,23 +16,12 @@ using namespace bpcm;
 
 namespace {
 template <int Dim, class Generation>
-struct skin_config {
-  static constexpr int dim = Dim;
-  using element = std::conditional_t<Dim == 2, tri3, tet4>;
-  using block_law = mohr_coulomb_softening;
-  using contact_law = brittle_mohr_coulomb;
-  using generation = Generation;
-};
+using skin_config = test::model_config<Dim, mohr_coulomb_softening, Generation>;
 using skin_2d = skin_config<2, single_particle>;
 using skin_3d = skin_config<3, random_cluster>;
 
 block_material<mohr_coulomb_softening> soft_rock() {
-  mohr_coulomb_softening::properties p;
-  p.elastic = elastic_moduli::from_young_poisson(1e8, 0.25);
-  p.cohesion = 2e5;
-  p.tension = 2e5;
-  p.friction_deg = 30;
-  return {2500.0, mohr_coulomb_softening::params(p)};
+  return test::softening_rock(1e8, 2e5);
 }
 
 contact_material contacts(double cohesion) {

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "model_config.hpp"
+
 #include <bpcm/block.hpp>
 #include <bpcm/law.hpp>
 #include <bpcm/mesh/structured.hpp>
@@ -13,13 +15,7 @@ using namespace bpcm;
 
 namespace {
 template <int D>
-struct elastic_config {
-  static constexpr int dim = D;
-  using element = std::conditional_t<D == 2, tri3, tet4>;
-  using block_law = linear_elastic;
-  using contact_law = brittle_mohr_coulomb;
-  using generation = single_particle;
-};
+using elastic_config = test::model_config<D, linear_elastic>;
 }  // namespace
 
 TEST_CASE_TEMPLATE("a free elastic block vibrating and spinning: the budget closes to 0.1 %", T,

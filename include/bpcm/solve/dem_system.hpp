@@ -473,7 +473,7 @@ class dem_system {
   template <class Damp>
   [[gnu::flatten]] void pair_forces(const Damp& damp) {
     const index np = particles.size();
-    const std::size_t ne = pairs_.size();
+    [[maybe_unused]] const std::size_t ne = pairs_.size();  // without OpenMP: unused
     const double dt = dt_;
     const double tol = contact_tolerance;
     const vec<D>* x = particles.x.data();
