@@ -85,14 +85,16 @@ void dem_step(benchmark::State& state) {
   state.counters["candidates_per_particle"] = candidates / n;
   // Layout (element sizes). Per particle: the store (x, v, q, w, r, m, I, f, torque, material,
   // fixed), the skin's reference position, the positions of the last contact evaluation, the
-  // CSR offset. Per candidate pair: the two indices, the image code, the in-contact flag, the
-  // reduced mass, the state, the force record, two torque slots, two CSR entries.
+  // packed centre and radius of the pair kernel, the CSR offset. Per candidate pair: the two
+  // indices, the image code, the in-contact and cross-chunk flags, the reduced mass, the state,
+  // the force record, the torque slot of a pair across thread chunks (the CSR entries of those
+  // pairs, 4 bytes each, are in the measured heap only).
   using st = typename linear_spring_dashpot::template state<D>;
   const double per_particle = 5 * sizeof(vec<D>) + sizeof(rotation<D>) + 2 * sizeof(angular<D>) +
-                              3 * sizeof(double) + sizeof(int) + 1 + sizeof(bpcm::index);
-  const double per_candidate = 2 * sizeof(bpcm::index) + 2 + sizeof(double) + sizeof(st) +
-                               sizeof(contact_force<D>) + 2 * sizeof(angular<D>) +
-                               2 * sizeof(bpcm::index);
+                              3 * sizeof(double) + sizeof(int) + 1 + (D + 1) * sizeof(double) +
+                              sizeof(bpcm::index);
+  const double per_candidate = 2 * sizeof(bpcm::index) + 3 + sizeof(double) + sizeof(st) +
+                               sizeof(contact_force<D>) + sizeof(angular<D>);
   state.counters["bytes_per_particle"] = per_particle;
   state.counters["bytes_per_candidate"] = per_candidate;
   state.counters["bytes_per_contact"] = per_candidate * candidates / std::max(contacts, 1.0);
