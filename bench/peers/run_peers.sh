@@ -54,31 +54,25 @@ cmake --build "$build" --target bpcm_chute -j2 >/dev/null
 chute="$build/examples/chute/bpcm_chute"
 
 # 3. Settled layers (LAMMPS, same inputs as the peers' figures; 2D: bench/peers/chute2d/).
-if want s || want L; then
-  mkdir -p "$work"
-  cp "$here"/chute/in.* "$work/"
-  cd "$work"
-  if [ ! -f settled_s.data ]; then
-    echo "settling 34,020 spheres (30,000 steps)..."
-    lmp -in in.settle -var tag s -log settle.log -screen none >/dev/null
-    lmp -in in.todata -log todata.log -screen none >/dev/null
+# settle_layers DIR INPUTS SMALL LARGE MESSAGE [EXTRA]: the small layer by in.settle (plus the
+# EXTRA input, which writes the data file) unless DIR has it, the large one by in.rep when asked.
+settle_layers() {
+  local dir=$1 inputs=$2 small=$3 large=$4 message=$5 extra=${6:-}
+  want "$small" || want "$large" || return 0
+  mkdir -p "$dir"
+  cp "$here/$inputs"/in.* "$dir/"
+  cd "$dir"
+  if [ ! -f "settled_$small.data" ]; then
+    echo "$message"
+    lmp -in in.settle -var tag "$small" -log settle.log -screen none >/dev/null
+    if [ -n "$extra" ]; then lmp -in "$extra" -log "${extra#in.}.log" -screen none >/dev/null; fi
   fi
-  if want L && [ ! -f settled_L.data ]; then
+  if want "$large" && [ ! -f "settled_$large.data" ]; then
     lmp -in in.rep -log rep.log -screen none >/dev/null
   fi
-fi
-if want s2 || want L2; then
-  mkdir -p "$work2d"
-  cp "$here"/chute2d/in.* "$work2d/"
-  cd "$work2d"
-  if [ ! -f settled_s2.data ]; then
-    echo "settling 34,000 discs (30,000 steps)..."
-    lmp -in in.settle -var tag s2 -log settle.log -screen none >/dev/null
-  fi
-  if want L2 && [ ! -f settled_L2.data ]; then
-    lmp -in in.rep -log rep.log -screen none >/dev/null
-  fi
-fi
+}
+settle_layers "$work" chute s L "settling 34,020 spheres (30,000 steps)..." in.todata
+settle_layers "$work2d" chute2d s2 L2 "settling 34,000 discs (30,000 steps)..."
 
 loop_time() { awk '/^Loop time of/ {print $4}' "$1" | tail -1; }
 rate() { awk -v n="$1" -v s="$2" -v t="$3" 'BEGIN {printf "%.4g", n * s / t}'; }
