@@ -70,6 +70,10 @@ endif()
 
 if(BPCM_BUILD_TESTS)
   enable_testing()
+  # Everything a test runs, and nothing else: `make test` builds this target, not `all`, so that
+  # benchmarks and examples that no test runs cost a test run nothing (tests/ and examples/ add
+  # to it).
+  add_custom_target(bpcm_test_programs)
   add_subdirectory(tests)
 endif()
 if(BPCM_BUILD_BENCHMARKS)

@@ -4,6 +4,10 @@ JOBS  ?= $(shell nproc)
 BUILD ?= build/release
 ASAN  ?= build/asan
 FUZZ  ?= build/fuzz
+# Optimisation of the sanitizer build: -O1 builds in about half the time of -O2 and runs the
+# suite about as fast (docs/testing.md); no debug info (ASan's reports name the function and line
+# through the frame pointers and symbols even without -g).
+ASAN_OPT ?= -O1
 # Seconds of each bounded libFuzzer run (three readers: Gmsh, LAMMPS data, checkpoint).
 FUZZ_SECONDS ?= 45
 # clang and libclang-rt-14-dev (libclang_rt.fuzzer) are for the fuzz targets of test-fuzz.
@@ -11,7 +15,8 @@ DEB_PACKAGES := cmake g++ make libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev 
                 libbenchmark-dev python3 python3-matplotlib python3-numpy python3-meshio \
                 clang libclang-rt-14-dev
 
-.PHONY: deps configure build demo test test-release test-asan test-fuzz bench format clean
+.PHONY: deps configure build demo test test-quick test-release test-asan test-fuzz bench format \
+        clean
 
 # Installs only the Debian packages that are missing (needs root on a fresh machine).
 deps:
@@ -27,20 +32,27 @@ configure: deps
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
-demo: build
+# The flagship example alone: the demo builds no test or benchmark.
+demo: configure
+	cmake --build $(BUILD) -j $(JOBS) --target rsa_slope
 	./scripts/demo.sh $(BUILD)
 
 test: test-release test-asan test-fuzz
 
+# The release suite alone, for the edit-compile loop (`make test` adds the sanitizer and fuzz
+# stages). Builds what the tests run (the target bpcm_test_programs), not benchmarks.
+test-quick: test-release
+
 test-release: configure
-	cmake --build $(BUILD) -j $(JOBS)
+	cmake --build $(BUILD) -j $(JOBS) --target bpcm_test_programs
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
 # The whole suite once more under AddressSanitizer + UndefinedBehaviorSanitizer.
 test-asan: deps
-	cmake -S . -B $(ASAN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBPCM_SANITIZE=ON \
-	      -DBPCM_BUILD_BENCHMARKS=OFF -DBPCM_BUILD_EXAMPLES=OFF -DBPCM_HEADER_TEST=OFF
-	cmake --build $(ASAN) -j $(JOBS)
+	cmake -S . -B $(ASAN) -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=$(ASAN_OPT) -DNDEBUG" \
+	      -DBPCM_SANITIZE=ON -DBPCM_BUILD_BENCHMARKS=OFF -DBPCM_BUILD_EXAMPLES=OFF \
+	      -DBPCM_HEADER_TEST=OFF
+	cmake --build $(ASAN) -j $(JOBS) --target bpcm_test_programs
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --test-dir $(ASAN) --output-on-failure -j $(JOBS) -LE no_sanitize
 

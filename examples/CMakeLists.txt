@@ -5,5 +5,11 @@ file(GLOB example_dirs CONFIGURE_DEPENDS LIST_DIRECTORIES true ${CMAKE_CURRENT_S
 foreach(dir IN LISTS example_dirs)
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
+    # An example whose folder registers tests is one of the programs the tests run.
+    get_property(example_tests DIRECTORY ${dir} PROPERTY TESTS)
+    if(example_tests AND TARGET bpcm_test_programs)
+      get_property(example_targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+      add_dependencies(bpcm_test_programs ${example_targets})
+    endif()
   endif()
 endforeach()

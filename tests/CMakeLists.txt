@@ -1,6 +1,12 @@
 # One test executable per module folder (tests/<module>/*.cpp), one CTest entry each, so that a
-# CI run stays short and new test files need no CMake edits.
+# CI run stays short and new test files need no CMake edits. Each module compiles as one
+# translation unit (a unity build): its files instantiate the same model, block and particle
+# templates, which one TU compiles once. On this project's 2-core machine that cuts the test
+# compile to about half (docs/testing.md); BPCM_UNITY_TESTS=OFF builds file by file, which
+# rebuilds less after an edit to one test file. Helpers shared by several files of a module
+# live in tests/*.hpp (support.hpp, model_config.hpp), not in each file's anonymous namespace.
 find_package(doctest REQUIRED)
+option(BPCM_UNITY_TESTS "Compile each test module as one translation unit" ON)
 # Debian's interpreter, which has python3-meshio (the independent VTK reader the io tests use).
 find_program(BPCM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 
@@ -17,6 +23,10 @@ function(bpcm_module_test module)
   endif()
   set(target bpcm_test_${module})
   add_executable(${target} ${sources})
+  add_dependencies(bpcm_test_programs ${target})
+  if(BPCM_UNITY_TESTS)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+  endif()
   target_link_libraries(${target} PRIVATE bpcm_doctest_main doctest::doctest bpcm::bpcm ${arg_LINK})
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${target} PRIVATE ${bpcm_warnings})
@@ -69,6 +79,7 @@ if(TARGET bpcm::cgal)
 endif()
 # Compiling is the test: no optimisation needed, which keeps ~100 translation units quick.
 target_compile_options(bpcm_test_headers PRIVATE ${bpcm_warnings} -O0)
+add_dependencies(bpcm_test_programs bpcm_test_headers)
 add_test(NAME headers COMMAND bpcm_test_headers)
 set_tests_properties(headers PROPERTIES LABELS "unit")
 endif()

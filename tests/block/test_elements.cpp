@@ -1,6 +1,8 @@
 // Element kinematics, patch tests and mesh validation for tri3 and tet4 (THEORY.md §2.1–2.3).
 #include <doctest/doctest.h>
 
+#include "support.hpp"
+
 #include "approx.hpp"
 
 #include <cmath>
@@ -13,14 +15,7 @@
 
 namespace {
 
-std::string message_of(auto&& f) {
-  try {
-    f();
-  } catch (const bpcm::error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using bpcm::test::message_of;
 
 bool has(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;

@@ -3,6 +3,8 @@
 // a block step on the renumbered mesh is the step on the original mesh, renumbered.
 #include <doctest/doctest.h>
 
+#include "support.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -201,14 +203,7 @@ bpcm::linear_elastic::params elastic() {
   return bpcm::linear_elastic::params{bpcm::elastic_moduli::from_young_poisson(1e9, 0.25)};
 }
 
-std::string message_of(auto&& f) {
-  try {
-    f();
-  } catch (const bpcm::error& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using bpcm::test::message_of;
 
 }  // namespace
 

@@ -1,6 +1,8 @@
 // Single-point checks of the block laws against the worked cases of THEORY.md §1.7–1.8.
 #include <doctest/doctest.h>
 
+#include "support.hpp"
+
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -32,14 +34,7 @@ void check_rel(double value, double expected, double tol) {
   CHECK(std::abs(value - expected) <= tol * std::abs(expected));
 }
 
-std::string message_of(auto&& f) {
-  try {
-    f();
-  } catch (const bpcm::error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using bpcm::test::message_of;
 
 }  // namespace
 

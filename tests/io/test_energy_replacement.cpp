@@ -4,6 +4,8 @@
 // energy accounted for never exceeds the initial mechanical energy.
 #include <doctest/doctest.h>
 
+#include "model_config.hpp"
+
 #include <algorithm>
 #include <bpcm/block.hpp>
 #include <bpcm/law.hpp>
@@ -19,13 +21,7 @@
 using namespace bpcm;
 
 namespace {
-struct elastic_config {
-  static constexpr int dim = 2;
-  using element = tri3;
-  using block_law = linear_elastic;
-  using contact_law = brittle_mohr_coulomb;
-  using generation = single_particle;
-};
+using elastic_2d = test::model_config<2, linear_elastic>;
 }  // namespace
 
 TEST_CASE("an elastic block losing elements to particles: the replacement is booked exactly") {
@@ -33,7 +29,7 @@ TEST_CASE("an elastic block losing elements to particles: the replacement is boo
   // the middle of the run (at the end of a step, as model::step replaces): the replaced
   // elements carry strain and kinetic energy, and their particles' first contacts with the
   // block are preloaded by Eq. 30.
-  model<elastic_config> m;
+  model<elastic_2d> m;
   const linear_elastic::params ep{elastic_moduli::from_young_poisson(1e7, 0.3)};
   m.add_block(structured_rectangle(vec<2>(0, 0), vec<2>(1, 0.5), 6, 3), {2000.0, ep}, 0);
   contact_material c;

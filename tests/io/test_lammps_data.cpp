@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "support.hpp"
+
 #include <bpcm/io/lammps_data.hpp>
 #include <sstream>
 
@@ -30,11 +32,7 @@ bpcm::lammps_data parse(const std::string& text) {
   std::istringstream in(text);
   return bpcm::read_lammps_data(in, "t.data");
 }
-std::string with(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  REQUIRE(at != std::string::npos);
-  return text.replace(at, from.size(), to);
-}
+using bpcm::test::with;
 }  // namespace
 
 TEST_CASE("LAMMPS sphere data: atoms, box, image flags and velocities") {

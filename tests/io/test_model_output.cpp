@@ -2,6 +2,8 @@
 // scripts/vtu_summary.py) and as CSV text.
 #include <doctest/doctest.h>
 
+#include "model_config.hpp"
+
 #include <bpcm/block.hpp>
 #include <bpcm/io/model_output.hpp>
 #include <bpcm/law.hpp>
@@ -17,13 +19,7 @@
 namespace {
 namespace fs = std::filesystem;
 
-struct soft_2d {
-  static constexpr int dim = 2;
-  using element = bpcm::tri3;
-  using block_law = bpcm::mohr_coulomb_softening;
-  using contact_law = bpcm::brittle_mohr_coulomb;
-  using generation = bpcm::random_cluster;
-};
+using cluster_2d = bpcm::test::model_config<2, bpcm::mohr_coulomb_softening, bpcm::random_cluster>;
 
 std::string shell(const std::string& command) {
   std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), pclose);
@@ -47,7 +43,7 @@ std::string text_of(const fs::path& p) {
 }
 
 /// A 2×2 block (8 tri3) resting on three bonded particles, one element replaced by 5 particles.
-void build(bpcm::model<soft_2d>& m) {
+void build(bpcm::model<cluster_2d>& m) {
   using namespace bpcm;
   mohr_coulomb_softening::properties p;
   p.elastic = elastic_moduli::from_young_poisson(1e8, 0.25);
@@ -73,7 +69,7 @@ void build(bpcm::model<soft_2d>& m) {
 }  // namespace
 
 TEST_CASE("every() samples at fixed simulated-time intervals and keeps a reference") {
-  bpcm::model<soft_2d> m;
+  bpcm::model<cluster_2d> m;
   build(m);
   m.set_time_step(1e-4);
   int calls = 0;
@@ -88,7 +84,7 @@ TEST_CASE("every() samples at fixed simulated-time intervals and keeps a referen
 TEST_CASE("model frames: blocks, particles and contacts read back with the right counts") {
   const fs::path dir = fs::path(BPCM_TEST_BINARY_DIR) / "model_frames";
   fs::remove_all(dir);
-  bpcm::model<soft_2d> m;
+  bpcm::model<cluster_2d> m;
   build(m);
   m.set_time_step(1e-4);
   bpcm::model_frames frames(dir, "run", true);
@@ -151,7 +147,7 @@ TEST_CASE("model frames: blocks, particles and contacts read back with the right
 
 TEST_CASE("point monitor rejects a node that does not exist, naming it") {
   const fs::path dir = fs::path(BPCM_TEST_BINARY_DIR) / "model_frames_bad";
-  bpcm::model<soft_2d> m;
+  bpcm::model<cluster_2d> m;
   build(m);
   bpcm::point_monitor points(dir / "points.csv", {99}, {"P"}, 2);
   CHECK_THROWS_WITH(points(m), doctest::Contains("node 99 does not exist (9 block nodes)"));

@@ -2,6 +2,9 @@
 // entity and the value (or the line / byte where a file goes wrong).
 #include <doctest/doctest.h>
 
+#include "model_config.hpp"
+#include "support.hpp"
+
 #include <bpcm/block.hpp>
 #include <bpcm/io/checkpoint.hpp>
 #include <bpcm/io/gmsh_reader.hpp>
@@ -18,13 +21,7 @@
 using namespace bpcm;
 
 namespace {
-struct soft_2d {
-  static constexpr int dim = 2;
-  using element = tri3;
-  using block_law = mohr_coulomb_softening;
-  using contact_law = brittle_mohr_coulomb;
-  using generation = single_particle;
-};
+using soft_2d = test::model_config<2, mohr_coulomb_softening>;
 
 mohr_coulomb_softening::properties rock() {
   mohr_coulomb_softening::properties p;
@@ -89,11 +86,7 @@ Atoms # sphere
 1 1 0.2 2500 1 1 0
 )";
 
-std::string with(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  REQUIRE(at != std::string::npos);
-  return text.replace(at, from.size(), to);
-}
+using bpcm::test::with;
 void read_msh(const std::string& text) {
   std::istringstream in(text);
   (void)read_gmsh<2>(in, "bad.msh");

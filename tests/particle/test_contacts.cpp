@@ -16,7 +16,7 @@
 using namespace bpcm;
 
 namespace {
-constexpr double pi = std::numbers::pi;
+using std::numbers::pi;
 
 template <int D>
 simplex_mesh<D> floor_block() {

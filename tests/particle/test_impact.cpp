@@ -14,7 +14,7 @@ using namespace bpcm;
 
 namespace {
 
-constexpr double pi = std::numbers::pi;
+using std::numbers::pi;
 
 /// Density that gives a particle of radius r the mass m.
 template <int D>

@@ -13,10 +13,12 @@
 #include <omp.h>
 #endif
 
+#include "particle/chute_contact.hpp"
+
 using namespace bpcm;
 
 namespace {
-const linear_spring_dashpot::params hooke(2.0e5, 2.0 / 7.0 * 2.0e5, 50.0, 0.0, 0.5);
+using bpcm::test::hooke;
 
 /// Two unit spheres (discs), just touching, approaching along x with a tangential offset, their
 /// pair centred at `centre_x` in a cell [0, 10) periodic along every axis but the last.

@@ -13,10 +13,12 @@
 #include <numeric>
 #include <random>
 
+#include "particle/chute_contact.hpp"
+
 using namespace bpcm;
 
 namespace {
-const linear_spring_dashpot::params hooke(2.0e5, 2.0 / 7.0 * 2.0e5, 50.0, 0.0, 0.5);
+using bpcm::test::hooke;
 
 /// A dense, shuffled periodic layer on a frozen base (the chute set-up, small), stepped `steps`
 /// times with a small skin so that the candidates are rebuilt (and sorted) several times.
