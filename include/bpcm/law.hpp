@@ -7,6 +7,7 @@
 #include "bpcm/law/contact_batch.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/law/contact_stiffness.hpp"
+#include "bpcm/law/contact_table.hpp"
 #include "bpcm/law/elastic_moduli.hpp"
 #include "bpcm/law/linear_elastic.hpp"
 #include "bpcm/law/linear_spring_dashpot.hpp"

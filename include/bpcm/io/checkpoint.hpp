@@ -293,7 +293,8 @@ struct checkpoint_access {
     w.put(rng.str());
     w.put(m.replacements), w.put(m.time), w.put(m.step_count);
     w.put(m.gravity_), w.put(m.dt_), w.put(m.kick_), w.put(m.auto_step_);
-    w.put(m.topology_changed_), w.put(m.materials_), w.put(m.table_), w.put(m.set_);
+    w.put(m.topology_changed_), w.put(m.table_.materials()), w.put(m.table_.entries()),
+        w.put(m.table_.entries_set());
     w.put(m.body_material_), w.put(m.cell_body_), w.put(m.live_incidence_);
     w.put(m.facets_), w.put(m.facet_local_), w.put(m.springs_);
     save_history(m.particle_history_, w);
@@ -492,9 +493,8 @@ struct checkpoint_access {
     m.kick_ = kick;
     m.auto_step_ = auto_step != 0;
     m.topology_changed_ = topology_changed != 0;
-    m.materials_ = materials;
-    m.table_ = std::move(table);
-    m.set_ = std::move(set);
+    m.table_ =
+        contact_table<typename M::params>::restore(materials, std::move(table), std::move(set));
     m.body_material_ = std::move(body_material);
     m.cell_body_ = std::move(cell_body);
     m.live_incidence_ = std::move(live_incidence);

@@ -51,6 +51,7 @@
 #include "bpcm/detect/verlet.hpp"
 #include "bpcm/law/contact_batch.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
+#include "bpcm/law/contact_table.hpp"
 #include "bpcm/particle/particle_store.hpp"
 #include "bpcm/solve/contact_history.hpp"
 #include "bpcm/solve/damping.hpp"
@@ -146,30 +147,9 @@ class dem_system {
   }
 
   /// Contact parameters between materials a and b (symmetric).
-  void set_contact(int a, int b, const params& p) {
-    require(a >= 0 && b >= 0, "contact material ids must be >= 0, got ", a, " and ", b);
-    const int n = std::max({a, b, materials_ - 1}) + 1;
-    if (n > materials_) {
-      std::vector<params> table(static_cast<std::size_t>(n * n));
-      std::vector<char> set(static_cast<std::size_t>(n * n), 0);
-      for (int i = 0; i < materials_; ++i)
-        for (int j = 0; j < materials_; ++j) {
-          table[i * n + j] = table_[i * materials_ + j];
-          set[i * n + j] = set_[i * materials_ + j];
-        }
-      table_.swap(table);
-      set_.swap(set);
-      materials_ = n;
-    }
-    table_[a * n + b] = table_[b * n + a] = p;
-    set_[a * n + b] = set_[b * n + a] = 1;
-  }
+  void set_contact(int a, int b, const params& p) { table_.set(a, b, p); }
 
-  const params& contact_params(int a, int b) const {
-    require(a < materials_ && b < materials_ && set_[a * materials_ + b],
-            "no contact parameters between materials ", a, " and ", b, " (call set_contact first)");
-    return table_[a * materials_ + b];
-  }
+  const params& contact_params(int a, int b) const { return table_.at(a, b); }
 
   /// Bonds particles a and b with the initial strengths of their contact parameters; the bond
   /// holds them together (tension up to T·A_eq, Eq. 19) until it breaks, even across a gap.
@@ -215,18 +195,20 @@ class dem_system {
     }
     // Contacts that may form: with a block of a material paired with the particle's, and with
     // an equal particle of a paired material when there is another particle.
-    std::vector<char> block_material(static_cast<std::size_t>(materials_), 0),
-        particle_material(static_cast<std::size_t>(materials_), 0);
+    const int materials = table_.materials();
+    std::vector<char> block_material(static_cast<std::size_t>(materials), 0),
+        particle_material(static_cast<std::size_t>(materials), 0);
     for (int m : cell_material_)
-      if (m < materials_) block_material[m] = 1;
+      if (m < materials) block_material[m] = 1;
     for (int m : particles.material)
-      if (m < materials_) particle_material[m] = 1;
+      if (m < materials) particle_material[m] = 1;
     for (index i = 0; i < particles.size(); ++i) {
       const int mi = particles.material[i];
-      if (particles.fixed[i] || mi >= materials_) continue;
-      for (int other = 0; other < materials_; ++other) {
-        if (!set_[mi * materials_ + other]) continue;
-        const params& p = table_[mi * materials_ + other];
+      if (particles.fixed[i] || mi >= materials) continue;
+      for (int other = 0; other < materials; ++other) {
+        const params* found = table_.find(mi, other);
+        if (!found) continue;
+        const params& p = *found;
         contact_kinematics<D> k;
         k.reduced_mass = particles.m[i];
         if (block_material[other]) {
@@ -483,9 +465,10 @@ class dem_system {
     const std::uint8_t* image = pairs_.image.data();
     std::uint8_t* active = pairs_.active.data();
     // One material with its parameters set: no table look-up per contact.
-    const bool single = materials_ == 1 && set_[0] &&
-                        std::all_of(particles.material.begin(), particles.material.end(),
-                                    [](int m) { return m == 0; });
+    const params* only = table_.only_material();
+    if (only && !std::all_of(particles.material.begin(), particles.material.end(),
+                             [](int m) { return m == 0; }))
+      only = nullptr;
     BPCM_PARALLEL_FOR(np)
     for (index q = 0; q < np; ++q) {
       particles.f[q] = particles.fixed[q] ? vec<D>::Zero() : (particles.m[q] * gravity).eval();
@@ -538,7 +521,7 @@ class dem_system {
             const std::size_t e = hit[j];
             const index a = pa[e], b = pb[e];
             const params& p =
-                single ? table_[0] : contact_params(particles.material[a], particles.material[b]);
+                only ? *only : contact_params(particles.material[a], particles.material[b]);
             const vec<D> d =
                 (cr[b].template head<D>() + image_.shift[image[e]]) - cr[a].template head<D>();
             if (!(d.squaredNorm() > 0.0)) coincident(a, b);
@@ -642,7 +625,7 @@ class dem_system {
             }
             const index a = pa[e], b = pb[e];
             const params& p =
-                single ? table_[0] : contact_params(particles.material[a], particles.material[b]);
+                only ? *only : contact_params(particles.material[a], particles.material[b]);
             const vec<D> ra = g.point - x[a];
             const vec<D> rb = g.point - (x[b] + image_.shift[image[e]]);
             contact_kinematics<D> kin;
@@ -1003,9 +986,7 @@ class dem_system {
   long rebuilds_ = 0;
   long sorts_ = 0;
   std::vector<index> ids_;  // see particle_ids()
-  int materials_ = 0;
-  std::vector<params> table_;
-  std::vector<char> set_;
+  contact_table<params> table_;
   std::vector<std::array<index, D + 1>> cells_;
   std::vector<int> cell_material_;
   std::vector<facet<D>> facets_;

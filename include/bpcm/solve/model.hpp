@@ -49,6 +49,7 @@
 #include "bpcm/detect/verlet.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/law/contact_stiffness.hpp"
+#include "bpcm/law/contact_table.hpp"
 #include "bpcm/particle/particle_store.hpp"
 #include "bpcm/solve/contact_history.hpp"
 #include "bpcm/solve/damping.hpp"
@@ -175,31 +176,9 @@ class model {
   }
 
   /// Contact parameters between contact materials a and b (symmetric).
-  void set_contact(int a, int b, const params& p) {
-    require(a >= 0 && b >= 0, "contact material ids must be >= 0, got ", a, " and ", b);
-    const int n = std::max({a + 1, b + 1, materials_});
-    if (n > materials_) {
-      std::vector<params> table(static_cast<std::size_t>(n * n));
-      std::vector<char> set(static_cast<std::size_t>(n * n), 0);
-      for (int i = 0; i < materials_; ++i)
-        for (int j = 0; j < materials_; ++j) {
-          table[i * n + j] = table_[i * materials_ + j];
-          set[i * n + j] = set_[i * materials_ + j];
-        }
-      table_.swap(table);
-      set_.swap(set);
-      materials_ = n;
-    }
-    table_[a * n + b] = table_[b * n + a] = p;
-    set_[a * n + b] = set_[b * n + a] = 1;
-  }
+  void set_contact(int a, int b, const params& p) { table_.set(a, b, p); }
 
-  const params& contact_params(int a, int b) const {
-    require(a < materials_ && b < materials_ && set_[a * materials_ + b],
-            "no contact parameters between contact materials ", a, " and ", b,
-            " (call set_contact first)");
-    return table_[a * materials_ + b];
-  }
+  const params& contact_params(int a, int b) const { return table_.at(a, b); }
 
   /// Bonds particles a and b with the strengths of their contact parameters.
   void bond(index a, index b) requires bonding_contact_law<contact_law_type, D> {
@@ -1068,13 +1047,13 @@ class model {
     for (index i = 0; i < particles.size(); ++i) {
       if (particles.fixed[i]) continue;
       const int mi = particles.material[i];
-      for (int other = 0; other < materials_; ++other) {
-        if (mi >= materials_ || !set_[mi * materials_ + other]) continue;
+      for (int other = 0; other < table_.materials(); ++other) {
+        const params* p = table_.find(mi, other);
+        if (!p) continue;
         contact_kinematics<D> k;
         k.kind = contact_kind::particle_particle;
         k.radius_1 = k.radius_2 = particles.r[i];
-        const contact_stiffness s =
-            contact_law_type::template stiffness<D>(table_[mi * materials_ + other], k);
+        const contact_stiffness s = contact_law_type::template stiffness<D>(*p, k);
         bound.at_least(i, particles.m[i], 2.0 * (s.normal + (1.0 + lever) * s.tangential));
       }
     }
@@ -1104,9 +1083,7 @@ class model {
   double kick_ = 0.5;  // the first step starts from rest: v^{½} = v^0 + ½Δt a^0
   bool auto_step_ = true;
   bool topology_changed_ = true;
-  int materials_ = 0;
-  std::vector<params> table_;
-  std::vector<char> set_;
+  contact_table<params> table_;
   std::vector<int> body_material_;
   std::vector<int> cell_body_;
   std::vector<int> live_incidence_;
