@@ -45,6 +45,29 @@ TEST_CASE("a 2D box packing reaches the porosity with no overlap, reproducibly")
   CHECK(a.centres != c.centres);
 }
 
+TEST_CASE("the neighbour-search skin changes how often the packer searches, not the packing") {
+  // A polygon with a hole: boundary pushes on the outer ring and the hole, pairs everywhere.
+  polygon_region poly;
+  poly.outer = {{0, 0}, {3, 0}, {3, 2}, {0, 2}};
+  poly.holes = {{{1, 0.5}, {2, 0.5}, {2, 1.5}, {1, 1.5}}};
+  packing_params p;
+  p.count = 250;
+  p.porosity = 0.25;
+  p.skin = 0.0;
+  const auto every_sweep = pack_region<2>(poly, p, brute_force{});
+  CHECK(every_sweep.searches == every_sweep.sweeps + 1);  // the last sweep searches, then stops
+  for (double skin : {0.1, 0.5}) {
+    p.skin = skin;
+    const auto skinned = pack_region<2>(poly, p, brute_force{});
+    CHECK(skinned.centres == every_sweep.centres);  // bit-identical
+    CHECK(skinned.sweeps == every_sweep.sweeps);
+    CHECK(skinned.searches < every_sweep.searches / 2);
+  }
+  p.skin = -1.0;
+  CHECK_THROWS_WITH(pack_region<2>(poly, p, brute_force{}),
+                    "bpcm: packing: the skin must be >= 0 mean radii, got -1");
+}
+
 TEST_CASE("a polygon with a hole leaves the hole empty") {
   polygon_region poly;
   poly.outer = {{0, 0}, {3, 0}, {3, 2}, {0, 2}};

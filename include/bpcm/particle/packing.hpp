@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <random>
 #include <span>
 #include <utility>
@@ -37,6 +38,9 @@ struct packing_params {
   std::uint64_t seed = 1;           ///< random seed (std::mt19937_64)
   double overlap_tolerance = 1e-3;  ///< stop when every overlap < tolerance × mean radius
   int max_sweeps = 20000;           ///< relaxation sweeps before giving up
+  /// Verlet skin of the neighbour search, in mean radii (0: a search every sweep). The result
+  /// does not depend on it; only the number of searches does.
+  double skin = 0.1;
 };
 
 template <int D>
@@ -46,6 +50,7 @@ struct packing {
   double porosity = 0.0;     ///< 1 − Σ particle measure / region measure
   double max_overlap = 0.0;  ///< largest remaining overlap / mean radius
   int sweeps = 0;            ///< relaxation sweeps used
+  int searches = 0;          ///< neighbour searches of those sweeps (fewer with a skin)
   double mean_radius = 0.0;
 
   /// Pairs whose gap is at most `gap_tolerance` × mean radius: the contacts a bonded packing
@@ -73,6 +78,9 @@ struct packing {
 
 /// Fills `region` (box_region, polygon_region or surface_region of geometry/region.hpp) using
 /// the broad phase `broad` for neighbour search (pocm for large counts, brute_force for tests).
+/// A user region answers bounds(), measure() and distance(x) as those do; its signed distance
+/// must change by no more than x moves (1-Lipschitz, as a true distance or the box's
+/// nearest-wall bound is), which the relaxation relies on to skip particles far inside.
 template <int D, class Region, class Broad>
 packing<D> pack_region(const Region& region, const packing_params& p, Broad broad) {
   require(p.count > 0, "packing: the particle count must be positive, got ", p.count);
@@ -83,6 +91,8 @@ packing<D> pack_region(const Region& region, const packing_params& p, Broad broa
           p.radius_cov);
   const double volume = region.measure();
   require(volume > 0.0, "packing: the region has no volume (", volume, ")");
+  require(std::isfinite(p.skin) && p.skin >= 0.0, "packing: the skin must be >= 0 mean radii, got ",
+          p.skin);
 
   std::mt19937_64 rng(p.seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -122,8 +132,30 @@ packing<D> pack_region(const Region& region, const packing_params& p, Broad broa
   candidate_pairs<D> pairs;
   std::vector<vec<D>> shift(p.count);
   const double tolerance = p.overlap_tolerance * out.mean_radius;
+  // Boundary pushes without a distance evaluation per particle and sweep: the signed distance
+  // of every region is 1-Lipschitz (it changes by at most the distance the centre moved), so
+  // `reach[i]` — the excess d + r at the last evaluation plus the path moved since — bounds the
+  // excess now. A particle whose bound is below zero by more than a round-off margin cannot
+  // touch the boundary and is skipped; every other one is evaluated exactly as before, so the
+  // packing is the same, bit for bit, only faster (most particles are far from the boundary).
+  std::vector<double> reach(p.count, std::numeric_limits<double>::infinity());
+  const double clear_margin = 1e-6 * out.mean_radius;
+  // Candidate pairs with a skin: the broad phase is asked for pairs within 2·skin and its list
+  // serves until some centre has moved more than `skin` from where it was at that search (a
+  // pair that overlaps now was then closer than 2·skin). The list is sorted by (i, j), as a
+  // fresh search's is, and pairs not in overlap add nothing, so the sweeps see the same
+  // overlapping pairs in the same order as with a search every sweep.
+  const double skin = p.skin * out.mean_radius;
+  std::vector<vec<D>> searched_at;
   for (out.sweeps = 0; out.sweeps < p.max_sweeps; ++out.sweeps) {
-    broad.template find<D>(out.centres, out.radii, std::span<const aabb<D>>{}, 0.0, pairs);
+    bool stale = searched_at.empty() || skin == 0.0;
+    for (index i = 0; i < p.count && !stale; ++i)
+      stale = (out.centres[i] - searched_at[i]).squaredNorm() > skin * skin;
+    if (stale) {
+      broad.template find<D>(out.centres, out.radii, std::span<const aabb<D>>{}, skin, pairs);
+      searched_at = out.centres;
+      ++out.searches;
+    }
     for (auto& s : shift) s.setZero();
     double worst = 0.0;
     for (const auto& [i, j] : pairs.particle_particle) {
@@ -138,15 +170,20 @@ packing<D> pack_region(const Region& region, const packing_params& p, Broad broa
       shift[j] += 0.5 * overlap * n;
     }
     for (index i = 0; i < p.count; ++i) {
+      if (reach[i] < -clear_margin) continue;
       const auto b = region.distance(out.centres[i]);
       const double excess = b.distance + out.radii[i];
+      reach[i] = excess;
       if (excess > 0.0) {
         worst = std::max(worst, excess);
         shift[i] -= excess * b.outward;
       }
     }
     if (worst < tolerance) break;
-    for (index i = 0; i < p.count; ++i) out.centres[i] += shift[i];
+    for (index i = 0; i < p.count; ++i) {
+      out.centres[i] += shift[i];
+      reach[i] += shift[i].norm();
+    }
   }
   // Final measurement of what remains.
   broad.template find<D>(out.centres, out.radii, std::span<const aabb<D>>{}, 0.0, pairs);
