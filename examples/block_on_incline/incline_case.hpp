@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// A block on a fixed inclined block (THEORY.md §5, the CDEM block contact): both are meshed
+/// A block on a fixed inclined block (docs/theory.md §5, the CDEM block contact): both are meshed
 /// (tri3 squares in 2D, tet4 cubes in 3D), rotated by the slope angle θ, and touch only through
 /// semi-springs (and semi-edges in 3D) with friction φj and, optionally, a bonded interface of
 /// cohesion cj (and the same tensile strength). The example program and the tests in

@@ -1,4 +1,4 @@
-// A block on a fixed inclined block, in contact by CDEM semi-springs (THEORY.md §5): it stays
+// A block on a fixed inclined block, in contact by CDEM semi-springs (docs/theory.md §5): it stays
 // put or slides depending on the slope, the interface friction and the interface cohesion.
 // See docs/coupling.md for the set-up, the expectation and the measured errors.
 //

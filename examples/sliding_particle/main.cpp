@@ -1,5 +1,5 @@
 // The sliding/rolling particle of the seed paper (Figs. 5–7): a particle released on a fixed
-// 30° slope, with or without rotation, against the analytical solutions of THEORY.md §3.1.
+// 30° slope, with or without rotation, against the analytical solutions of docs/theory.md §3.1.
 //
 //   sliding_particle [--dim 2|3] [--slope-deg 30] [--friction-deg 20] [--rotation on|off]
 //                    [--time 2.0] [--csv FILE] [--plot FILE.png] [--sweep] [--out DIR]

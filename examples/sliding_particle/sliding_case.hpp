@@ -44,7 +44,7 @@ struct sample {
   double t, s, s_analytic, v, omega;
 };
 
-/// Analytical motion (THEORY.md §3.1): translational acceleration along the slope and angular
+/// Analytical motion (docs/theory.md §3.1): translational acceleration along the slope and angular
 /// acceleration in the rolling sense.
 struct analytic {
   double a = 0.0;

@@ -6,9 +6,9 @@
 /// program runs it on the paper's mesh and writes the curve and VTK frames.
 ///
 /// Frictionless platens keep the stress uniform up to the peak, so the peak can be compared with
-/// the analytical UCS = 2c·tan(45° + φ/2) (THEORY.md §3.2). This block-only driver keeps failed
-/// elements in the mesh with their softened strength; uniaxial_model.hpp runs the same test on
-/// model<Config> with replacement by particles (what the example program uses).
+/// the analytical UCS = 2c·tan(45° + φ/2) (docs/theory.md §3.2). This block-only driver keeps
+/// failed elements in the mesh with their softened strength; uniaxial_model.hpp runs the same test
+/// on model<Config> with replacement by particles (what the example program uses).
 
 #include <algorithm>
 #include <cmath>
@@ -45,7 +45,7 @@ struct options {
   /// dropped below `stop_fraction` of the peak.
   double max_strain_factor = 3.0;
   double stop_fraction = 0.2;
-  /// Local damping coefficient (THEORY.md §2.2). Lower than FLAC's static 0.8: local damping
+  /// Local damping coefficient (docs/theory.md §2.2). Lower than FLAC's static 0.8: local damping
   /// opposes the lateral expansion of the yielding sample like a confinement and lifts the peak
   /// (+1.6 % at 0.8, +0.5 % at 0.5 with 100 transits on 400 triangles).
   double damping = 0.5;

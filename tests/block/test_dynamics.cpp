@@ -1,5 +1,5 @@
-// Dynamic checks of the explicit block solver: P-wave arrival (THEORY.md §3.4) and the
-// uniaxial compressive strength of the softening Mohr–Coulomb blocks (THEORY.md §3.2, paper
+// Dynamic checks of the explicit block solver: P-wave arrival (docs/theory.md §3.4) and the
+// uniaxial compressive strength of the softening Mohr–Coulomb blocks (docs/theory.md §3.2, paper
 // Fig. 8), including the softening of the failed elements past the peak.
 #include <doctest/doctest.h>
 
@@ -34,7 +34,7 @@ TEST_CASE("elastic P-wave front arrives at L/c_p (plane strain bar with lateral 
   const double youngs = 1e9, poisson = 0.25, rho = 2000.0, v0 = 0.1, length = 1.0;
   const auto moduli = bpcm::elastic_moduli::from_young_poisson(youngs, poisson);
   const double cp = std::sqrt(moduli.alpha1() / rho);
-  CHECK(cp == bpcm::test::rel(774.6).epsilon(1e-4));  // THEORY.md §3.4 example
+  CHECK(cp == bpcm::test::rel(774.6).epsilon(1e-4));  // docs/theory.md §3.4 example
   bpcm::block_system<bpcm::tri3, bpcm::linear_elastic> sys;
   const int nx = 200, ny = 2;
   sys.add_body(bpcm::structured_rectangle({0, 0}, {length, 0.01}, nx, ny), {rho, {moduli}});
@@ -89,7 +89,7 @@ TEST_CASE("UCS peak: other (c, phi) pairs in 2D") {
   struct pair {
     double c, phi, psi, ucs;
   };
-  // 2c tan(45° + φ/2): THEORY.md §3.2 gives 3.4641 MPa for c = 1 MPa, φ = 30°; φ = 0 is 2c.
+  // 2c tan(45° + φ/2): docs/theory.md §3.2 gives 3.4641 MPa for c = 1 MPa, φ = 30°; φ = 0 is 2c.
   for (const pair& p : {pair{1e6, 30.0, 5.0, 3.4641e6}, pair{2e6, 0.0, 0.0, 4e6}}) {
     uniaxial::options o;
     o.cohesion = p.c;

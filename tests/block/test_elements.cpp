@@ -1,4 +1,4 @@
-// Element kinematics, patch tests and mesh validation for tri3 and tet4 (THEORY.md §2.1–2.3).
+// Element kinematics, patch tests and mesh validation for tri3 and tet4 (docs/theory.md §2.1–2.3).
 #include <doctest/doctest.h>
 
 #include "support.hpp"

@@ -1,4 +1,4 @@
-// Single-point checks of the block laws against the worked cases of THEORY.md §1.7–1.8.
+// Single-point checks of the block laws against the worked cases of docs/theory.md §1.7–1.8.
 #include <doctest/doctest.h>
 
 #include "support.hpp"
@@ -17,7 +17,7 @@ namespace {
 
 constexpr double MPa = 1e6;
 
-// THEORY.md §1.7 material: K = 2 GPa, G = 1 GPa, c = 1 MPa, φ = 30°, ψ = 10°, σt = 0.5 MPa.
+// docs/theory.md §1.7 material: K = 2 GPa, G = 1 GPa, c = 1 MPa, φ = 30°, ψ = 10°, σt = 0.5 MPa.
 mohr_coulomb_softening::params worked_material(double tension = 0.5 * MPa) {
   mohr_coulomb_softening::properties p;
   p.elastic = bpcm::elastic_moduli::from_bulk_shear(2e9, 1e9);
@@ -139,7 +139,7 @@ TEST_CASE("tensile strength is capped at the apex c/tan(phi)") {
   for (double v : s) check_rel(v, s0.t, 1e-12);
 }
 
-TEST_CASE("shear hardening increment (THEORY.md §1.8)") {
+TEST_CASE("shear hardening increment (docs/theory.md §1.8)") {
   // Pure deviatoric flow Δε1 = −Δε3 = −e (ψ = 0): Δκs = √(0.5(e² + 0 + e²)) = e.
   check_rel(mohr_coulomb_softening::shear_hardening_increment(-1e-3, 1e-3), 1e-3, 1e-12);
   // The worked case: λs = −9.04960e-4, Nψ = 1.420277 → 1.10062e-3.

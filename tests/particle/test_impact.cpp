@@ -1,4 +1,4 @@
-// Normal impacts with linear springs (THEORY.md §3.5): contact duration, restitution with the
+// Normal impacts with linear springs (docs/theory.md §3.5): contact duration, restitution with the
 // viscous normal damping policy, energy over many undamped impacts, momentum to round-off.
 #include <doctest/doctest.h>
 
@@ -22,7 +22,7 @@ double density_for(double m, double r) {
   return m / dimension<D>::ball_volume(r);
 }
 
-/// Two free particles of 1 kg approaching at v_rel = 2 m/s (the THEORY.md §3.5 example).
+/// Two free particles of 1 kg approaching at v_rel = 2 m/s (the docs/theory.md §3.5 example).
 template <int D, class Law, class Damping>
 void head_on(dem_system<D, Law, Damping>& sys, double r = 0.05) {
   vec<D> xa = vec<D>::Zero(), xb = vec<D>::Zero();
@@ -126,7 +126,7 @@ TEST_CASE("undamped impacts conserve energy over 100 impacts between two fixed w
   rock.young = 1e8;
   rock.friction_deg = 20.0;
   sys.set_contact(0, 1, brittle_mohr_coulomb::particle_block(rock, rock));
-  // t_c/100 (THEORY.md §2.3: validation impacts need many steps per contact; the default
+  // t_c/100 (docs/theory.md §2.3: validation impacts need many steps per contact; the default
   // safety factor gives about 12, and the energy then wanders by ±0.5 % per impact)
   const double tc = pi * std::sqrt(sys.particles.m[0] / (2.0 * rock.young));
   sys.set_time_step(tc / 100.0);

@@ -1,4 +1,4 @@
-// Sliding and rolling particle on a fixed slope (seed paper Figs. 5–7, THEORY.md §3.1).
+// Sliding and rolling particle on a fixed slope (seed paper Figs. 5–7, docs/theory.md §3.1).
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -75,7 +75,7 @@ TEST_CASE("with rotation: rolling at g sinθ/(1+k) above the threshold, slip-rol
       }
       if (exact.rolling) CHECK(std::abs(end.v - end.omega * o.radius) < 1e-2 * end.v);
     }
-  // The thresholds of THEORY.md §3.1: disc tanφ ≥ tanθ/3, sphere tanφ ≥ 2 tanθ/7.
+  // The thresholds of docs/theory.md §3.1: disc tanφ ≥ tanθ/3, sphere tanφ ≥ 2 tanθ/7.
   CHECK(sliding::solution(make(2, 11.0, true)).rolling);
   CHECK_FALSE(sliding::solution(make(2, 10.8, true)).rolling);
   CHECK(sliding::solution(make(3, 9.4, true)).rolling);

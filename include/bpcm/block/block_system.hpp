@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// The block half of the model: nodes, elements and bodies, with one explicit step composed of
-/// the pieces of this folder (THEORY.md §1.7, §2.2):
+/// the pieces of this folder (docs/theory.md §1.7, §2.2):
 ///   1. per element: shape gradients at x^n, velocity gradient from v^{n−1/2}, Jaumann rotation of
 ///      the old stress, strain increment, block-law update, internal nodal forces;
 ///   2. per node: gather of the element forces (fixed order, so results do not depend on the
@@ -116,8 +116,8 @@ class block_system {
     return L::tensile_strength(material_of(e).law, elements.state[e]);
   }
 
-  /// Courant limit min over live elements of h_min/C_p, C_p = √((K + 4G/3)/ρ) (THEORY.md §2.3),
-  /// without a safety factor: callers multiply by 0.5–0.8.
+  /// Courant limit min over live elements of h_min/C_p, C_p = √((K + 4G/3)/ρ) (docs/theory.md
+  /// §2.3), without a safety factor: callers multiply by 0.5–0.8.
   double critical_time_step() const {
     double dt = std::numeric_limits<double>::infinity();
     for (index e = 0; e < elements.size(); ++e) {

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// Kinematics shared by every simplex element, written once from its shape gradients
-/// (THEORY.md §2.1–2.3): velocity gradient, strain increment, the Jaumann rotation of stress,
+/// (docs/theory.md §2.1–2.3): velocity gradient, strain increment, the Jaumann rotation of stress,
 /// internal nodal forces, lumped mass and the Courant length.
 
 #include <algorithm>
@@ -50,7 +50,7 @@ voigt strain_increment(const mat<D>& l, double dt) {
   return de;
 }
 
-/// Jaumann rotation of the old stress for large rotations (THEORY.md §1.7 step 1):
+/// Jaumann rotation of the old stress for large rotations (docs/theory.md §1.7 step 1):
 /// σ ← σ + (Wσ − σW)Δt with W = skew(L). Because σ is symmetric and W antisymmetric,
 /// σW = −(Wσ)ᵀ, so the increment is M + Mᵀ with M = Wσ: one product instead of two, and no
 /// 3×3 tensors. In 2D only the in-plane spin ω = W_xy acts: σzz is unchanged and the
@@ -96,7 +96,7 @@ void jaumann_rotate(voigt& stress, const mat<D>& l, double dt) {
 
 /// The strain–displacement matrix B (Voigt-6 rows [xx, yy, zz, yz, zx, xy], engineering shear;
 /// D columns per node), so that ε = B u for nodal displacements u stacked node by node
-/// (THEORY.md §2.1). The step itself works with ∇N directly; B is for assembling and checking.
+/// (docs/theory.md §2.1). The step itself works with ∇N directly; B is for assembling and checking.
 template <element E>
 Eigen::Matrix<double, 6, E::dim * E::nodes> b_matrix(const shape_gradient_matrix<E>& g) {
   Eigen::Matrix<double, 6, E::dim* E::nodes> b =
@@ -118,7 +118,7 @@ Eigen::Matrix<double, 6, E::dim * E::nodes> b_matrix(const shape_gradient_matrix
   return b;
 }
 
-/// Internal nodal forces f_i = −∫ B_iᵀσ dV = −V σ·∇N_i (THEORY.md §2.2), with V the current
+/// Internal nodal forces f_i = −∫ B_iᵀσ dV = −V σ·∇N_i (docs/theory.md §2.2), with V the current
 /// measure (area per unit thickness in 2D). Column i is the force on node i.
 template <element E>
 nodal_forces<E> internal_forces(const shape_gradient_matrix<E>& g, double volume,
@@ -145,7 +145,7 @@ nodal_forces<E> internal_forces(const shape_gradient_matrix<E>& g, double volume
 }
 
 /// Smallest altitude of the simplex: the altitude from node i is 1/|∇N_i| (2A/L_i for a
-/// triangle, 3V/S_i for a tetrahedron), so h_min = min_i 1/|∇N_i| (THEORY.md §2.3).
+/// triangle, 3V/S_i for a tetrahedron), so h_min = min_i 1/|∇N_i| (docs/theory.md §2.3).
 template <element E>
 double smallest_altitude(const shape_gradient_matrix<E>& g) {
   double largest = 0.0;
@@ -154,7 +154,7 @@ double smallest_altitude(const shape_gradient_matrix<E>& g) {
 }
 
 /// Lumped mass per node: each node takes an equal share ρV/n of the element's mass (FLAC3D's
-/// diagonal mass matrix, THEORY.md §2.2).
+/// diagonal mass matrix, docs/theory.md §2.2).
 template <element E>
 double lumped_node_mass(double density, double volume) {
   return density * volume / E::nodes;

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Central-difference (leap-frog) update of block nodes (THEORY.md §2.2):
+/// Central-difference (leap-frog) update of block nodes (docs/theory.md §2.2):
 ///   v^{n+1/2} = v^{n−1/2} + Δt · damp(F^n, v^{n−1/2}) / m,   x^{n+1} = x^n + Δt v^{n+1/2}.
 /// Components with a prescribed velocity take it instead (fixed nodes, rollers, platens).
 /// `kick` scales the velocity update: ½ on the first step from rest (v^{½} = v^0 + ½Δt a^0), so

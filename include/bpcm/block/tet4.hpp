@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The 4-node constant-strain tetrahedron (THEORY.md §2.1). It models `bpcm::element`; the
+/// The 4-node constant-strain tetrahedron (docs/theory.md §2.1). It models `bpcm::element`; the
 /// kinematics common to all simplices live in element_kinematics.hpp.
 
 #include <array>

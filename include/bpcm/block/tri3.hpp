@@ -1,7 +1,8 @@
 #pragma once
 /// \file
-/// The 3-node constant-strain triangle (CST), plane strain with unit thickness (THEORY.md §2.1).
-/// It models `bpcm::element`; kinematics common to all simplices live in element_kinematics.hpp.
+/// The 3-node constant-strain triangle (CST), plane strain with unit thickness (docs/theory.md
+/// §2.1). It models `bpcm::element`; kinematics common to all simplices live in
+/// element_kinematics.hpp.
 
 #include <array>
 

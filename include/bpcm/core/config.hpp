@@ -1,9 +1,9 @@
 #pragma once
 /// \file
 /// Compile-time checks of a model configuration: one struct names one policy per role
-/// (DESIGN.md). A configuration that misses a role or names a type that does not model it fails
-/// here with a message that starts with "bpcm:" and says what is missing, instead of a deep
-/// template error inside the step loop.
+/// (docs/architecture.md). A configuration that misses a role or names a type that does not model
+/// it fails here with a message that starts with "bpcm:" and says what is missing, instead of a
+/// deep template error inside the step loop.
 
 #include "bpcm/core/concepts.hpp"
 

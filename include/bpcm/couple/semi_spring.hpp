@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// Geometry of the CDEM semi-spring & semi-edge contact model between blocks (Feng et al. 2014,
-/// the seed paper's ref. [14]; THEORY.md §5).
+/// the seed paper's ref. [14]; docs/theory.md §5).
 ///
 /// A *semi-spring* is a block vertex indented slightly into one of its free facets: the point
 /// x = v + η (c − v), with c the facet centroid and η the indentation. Each free facet owns one

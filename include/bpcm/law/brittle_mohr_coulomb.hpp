@@ -26,7 +26,7 @@
 /// An optional viscous dashpot (contact_kinematics::normal_dashpot, from the damping policy)
 /// adds −c_n v_n to the normal force. It is not part of the elastic F_n that Eqs. 19–21 test, and
 /// it may pull at the end of an impact (the contact ends at zero overlap), which is what makes
-/// the restitution coefficient exact (THEORY.md §3.5). At the first and last step of an impact
+/// the restitution coefficient exact (docs/theory.md §3.5). At the first and last step of an impact
 /// it is scaled by the time the bodies overlap around that step (see force()).
 
 #include <algorithm>

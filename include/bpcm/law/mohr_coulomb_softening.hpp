@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// Strain-softening Mohr–Coulomb with tension cutoff (seed paper §3.1, Eqs. 12–14), a model of
-/// `bpcm::block_law`. The return mapping follows THEORY.md §1 (FLAC/FLAC3D formulation), which
+/// `bpcm::block_law`. The return mapping follows docs/theory.md §1 (FLAC/FLAC3D formulation), which
 /// gives one consistent reading of the signs that Eq. 12 mixes: tension positive, σ1 ≤ σ2 ≤ σ3,
 ///   f^s = σ1 − σ3 Nφ + 2c√Nφ   (shear failure when f^s < 0),
 ///   f^t = σt − σ3              (tension failure when f^t < 0),

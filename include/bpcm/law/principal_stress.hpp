@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Principal stresses of a Voigt-6 stress, sorted σ1 ≤ σ2 ≤ σ3 (tension positive, THEORY.md
+/// Principal stresses of a Voigt-6 stress, sorted σ1 ≤ σ2 ≤ σ3 (tension positive, docs/theory.md
 /// §1.1), with the frame needed to rotate corrected values back (the correction is coaxial,
 /// §1.7 step 5).
 ///

@@ -1,8 +1,8 @@
 #pragma once
 /// \file
 /// Damping policies for explicit time integration, applied per degree of freedom to the
-/// unbalanced force (THEORY.md §2.2). They model `bpcm::damping_policy` (core/concepts.hpp) and
-/// serve both block nodes and particles.
+/// unbalanced force (docs/theory.md §2.2). They model `bpcm::damping_policy` (core/concepts.hpp)
+/// and serve both block nodes and particles.
 
 #include <cmath>
 
@@ -18,7 +18,7 @@ struct no_damping {
 /// Local non-viscous (Cundall) damping: F_damp = −α |F| sign(v), so the damped force is
 /// F − α|F| sign(v). It removes kinetic energy where a DOF moves against or with its unbalanced
 /// force without a viscous constant that depends on frequency; for quasi-static runs FLAC uses
-/// α = 0.8 (THEORY.md §2.2). A DOF at rest (v = 0) is not damped.
+/// α = 0.8 (docs/theory.md §2.2). A DOF at rest (v = 0) is not damped.
 struct local_damping {
   double alpha = 0.8;
 

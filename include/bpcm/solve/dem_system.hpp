@@ -234,7 +234,7 @@ class dem_system {
     if (!force) {
       const double crit = critical_time_step();
       require(dt <= crit, "time step ", dt, " s exceeds the stable estimate ", crit,
-              " s of the particle contacts (THEORY.md §2.3); use a smaller step or force it");
+              " s of the particle contacts (docs/theory.md §2.3); use a smaller step or force it");
     }
     dt_ = dt;
   }
@@ -291,8 +291,8 @@ class dem_system {
   }
 
   /// Lets the particles settle into their contacts before the clock starts: `duration` seconds
-  /// of steps with local damping α (THEORY.md §2.2), then restart_from_rest(). The contact forces
-  /// built up (normal load, shear springs) are kept; `time` is not advanced. This is how a
+  /// of steps with local damping α (docs/theory.md §2.2), then restart_from_rest(). The contact
+  /// forces built up (normal load, shear springs) are kept; `time` is not advanced. This is how a
   /// particle "placed at rest" on a slope is loaded without a start-up transient.
   void settle(double duration, double alpha = 0.8) {
     require(duration >= 0.0, "settle duration must be >= 0, got ", duration);

@@ -1,8 +1,8 @@
 #pragma once
 /// \file
 /// `bpcm::model<Config>`: blocks and particles together, composed at compile time from one
-/// policy per role (DESIGN.md). The configuration names the dimension, the element, the block
-/// law, the contact law and the generation strategy; the broad phase (default `pocm`) and the
+/// policy per role (docs/architecture.md). The configuration names the dimension, the element, the
+/// block law, the contact law and the generation strategy; the broad phase (default `pocm`) and the
 /// damping (default `no_damping`) are optional:
 ///
 ///     struct my_model {
@@ -85,9 +85,9 @@ struct damping_of<C> {
 
 /// Run-time settings of a model (the policies are compile-time).
 struct model_settings {
-  double contact_tolerance = 0.0;    ///< paper Eq. 2
-  double element_safety = 0.5;       ///< fraction of the element Courant limit (THEORY.md §2.3)
-  double contact_safety = 0.2;       ///< fraction of the contact spring limit
+  double contact_tolerance = 0.0;  ///< paper Eq. 2
+  double element_safety = 0.5;     ///< fraction of the element Courant limit (docs/theory.md §2.3)
+  double contact_safety = 0.2;     ///< fraction of the contact spring limit
   double semi_spring_indent = 0.05;  ///< η: semi-springs sit at v + η(c − v)
   double block_penalty = 1.0;        ///< κ in k_n = κ E/h for block–block springs
   /// Verlet skin (m) of the broad phase: candidates found with margin tolerance + skin are
@@ -211,7 +211,7 @@ class model {
   // ---- time step ----
 
   /// The stable step: element_safety × the element Courant limit, and contact_safety × the
-  /// spring limit of every contact (particles and block nodes, THEORY.md §2.3).
+  /// spring limit of every contact (particles and block nodes, docs/theory.md §2.3).
   double stable_time_step() {
     detect();
     double dt = std::numeric_limits<double>::infinity();
@@ -238,7 +238,7 @@ class model {
       double crit = contact_time_step();
       if (blocks.elements.size() > 0) crit = std::min(crit, blocks.critical_time_step());
       require(dt <= crit, "time step ", dt, " s exceeds the stable limit ", crit,
-              " s (element Courant and contact springs, THEORY.md §2.3); use a smaller step "
+              " s (element Courant and contact springs, docs/theory.md §2.3); use a smaller step "
               "or force it");
     }
     auto_step_ = false;
@@ -281,7 +281,7 @@ class model {
   }
 
   /// Lets the scene settle into its contacts before the clock starts: `duration` seconds of
-  /// steps with local damping α (THEORY.md §2.2), then every free velocity is set to zero. The
+  /// steps with local damping α (docs/theory.md §2.2), then every free velocity is set to zero. The
   /// contact forces and stresses built up are kept; `time` is not advanced. A body "placed at
   /// rest" is loaded this way without the bouncing that a sudden gravity load starts.
   void settle(double duration, double alpha = 0.8) {

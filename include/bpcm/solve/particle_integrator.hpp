@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// Central-difference (leap-frog) update of particles, translation and rotation
-/// (THEORY.md §2.2):
+/// (docs/theory.md §2.2):
 ///
 ///   v^{n+½} = v^{n−½} + Δt · damp(F^n, v^{n−½})/m,      x^{n+1} = x^n + Δt v^{n+½}
 ///   ω^{n+½} = ω^{n−½} + Δt · damp(M^n, ω^{n−½})/I,      rotation state advanced by ω^{n+½}Δt

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
-/// Stable time step of the particle system (THEORY.md §2.3). Each contact is a spring k between
-/// two bodies; the largest eigenvalue of M^{-½} K M^{-½} is bounded (Gershgorin) by
+/// Stable time step of the particle system (docs/theory.md §2.3). Each contact is a spring k
+/// between two bodies; the largest eigenvalue of M^{-½} K M^{-½} is bounded (Gershgorin) by
 ///
 ///   λ_i = Σ_contacts k (1/m_i + 1/√(m_i m_j))      (the second term is 0 against a block)
 ///

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Viscous normal contact damping from a restitution coefficient e (THEORY.md §3.5): a dashpot
+/// Viscous normal contact damping from a restitution coefficient e (docs/theory.md §3.5): a dashpot
 /// on every contact's normal direction with the damping ratio ζ = −ln e/√(π² + ln² e), which
 /// makes a linear-spring impact rebound with e. It does not damp the degrees of freedom directly
 /// (damp() returns the force unchanged), so free flight and sliding are not slowed.
