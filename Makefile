@@ -5,8 +5,8 @@ BUILD ?= build/release
 ASAN  ?= build/asan
 FUZZ  ?= build/fuzz
 # Optimisation of the sanitizer build: -O1 builds in about half the time of -O2 and runs the
-# suite about as fast (docs/testing.md); no debug info (ASan's reports name the function and line
-# through the frame pointers and symbols even without -g).
+# suite within a few per cent of it (docs/testing.md). No debug info: a report names the
+# functions from the symbols; for file and line, ASAN_OPT="-O1 -g1".
 ASAN_OPT ?= -O1
 # Seconds of each bounded libFuzzer run (three readers: Gmsh, LAMMPS data, checkpoint).
 FUZZ_SECONDS ?= 45
