@@ -141,7 +141,7 @@ int run(const options& o) {
   }
   const double n = static_cast<double>(sys.particles.size());
   const double seconds = std::chrono::duration<double>(t1 - t0).count();
-  std::printf("contacts=%zu candidates=%zu rebuilds=%ld sorts=%ld\n", sys.contacts().size(),
+  std::printf("contacts=%zu candidates=%zu rebuilds=%lld sorts=%ld\n", sys.contacts().size(),
               sys.candidate_count(), sys.rebuilds(), sys.sorts());
   std::printf("particles=%zu steps=%ld seconds=%.4f particle_steps_per_s=%.6g threads=%d ke=%.9g\n",
               static_cast<std::size_t>(n), o.steps, seconds,

@@ -39,16 +39,15 @@ int main(int argc, char** argv) {
             static_cast<long long>(m.blocks.bodies[0].element_count +
                                    m.blocks.bodies[1].element_count +
                                    m.blocks.bodies[2].element_count),
-        resumed ? static_cast<std::size_t>(m.particle_history().size()) : s.bonds,
-        m.settings.verlet_skin);
+        resumed ? static_cast<std::size_t>(m.history().size()) : s.bonds, m.settings.verlet_skin);
     // Gravity is brought on with local damping before the clock starts (a layer placed at
     // rest, not dropped): 0.3 s of damped steps.
     const auto wall0 = std::chrono::steady_clock::now();
     if (!resumed) m.settle(0.3, 0.8);
     const std::chrono::duration<double> settling = std::chrono::steady_clock::now() - wall0;
     std::printf("rsa_slope: time step %.3g s, %zu bonds intact%s (%.3f s wall)\n", m.time_step(),
-                static_cast<std::size_t>(m.particle_history().size()),
-                resumed ? "" : " after settling", settling.count());
+                static_cast<std::size_t>(m.history().size()), resumed ? "" : " after settling",
+                settling.count());
     landslide::run(m, "rsa_slope", o, t_end, t_end / 200.0, s.monitors, resumed);
     landslide::print_last_line(m, s.first_free_node, static_cast<long long>(s.rock_bodies.size()));
     return 0;

@@ -184,7 +184,7 @@ inline scene build(model& m, const geometry& g) {
 
   bpcm::pocm broad;
   for (const auto& [i, j] : pack.touching_pairs(broad, 0.05)) m.bond(i, j);
-  s.bonds = m.particle_history().size();
+  s.bonds = m.history().size();
   // Broad-phase candidates reused until something moved an eighth of a mean radius (a skin of
   // a quarter radius): speed only, the contacts found are the same (model_settings).
   m.settings.verlet_skin = 0.25 * s.mean_radius;

@@ -83,7 +83,7 @@ column stand(bool bonded) {
     c.height = std::max(c.height, m.particles.x[i].y() + m.particles.r[i]);
   }
   c.width = hi - lo;
-  const auto& history = m.particle_history();
+  const auto& history = m.history();
   const auto keys = history.keys();
   for (std::size_t k = 0; k < keys.size(); ++k)
     if (keys[k].kind == bpcm::contact_kind::particle_particle &&

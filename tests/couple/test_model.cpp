@@ -185,10 +185,10 @@ TEST_CASE_TEMPLATE("Eq. 30: a cluster takes over its element's stress side by si
   for (auto& f : side_force) f.setZero();
   vec<D> net = vec<D>::Zero();
   int internal = 0;
-  const auto& contacts = m.particle_contacts();
+  const auto& contacts = m.contacts();
   for (std::size_t i = 0; i < contacts.size(); ++i) {
     const auto& c = contacts[i];
-    const auto& s = m.particle_history().state(static_cast<bpcm::index>(i));
+    const auto& s = m.history().state(static_cast<bpcm::index>(i));
     const bool pair = c.key.kind == contact_kind::particle_particle;
     const bool a_in = m.particle_origin[c.key.a] == e;
     const bool b_in = pair && m.particle_origin[c.key.b] == e;

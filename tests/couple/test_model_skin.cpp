@@ -1,16 +1,20 @@
-// The Verlet skin of bpcm::model (model_settings::verlet_skin): the broad-phase candidates are
-// reused between rebuilds and cut down every step to what a fresh broad phase finds, so a run
-// with a skin is bit-identical to one without, replacements and bonds included, while the
-// broad phase runs less often.
+// Reproducibility of bpcm::model: a run is bit-identical with and without a Verlet skin
+// (model_settings::verlet_skin: candidates are reused between rebuilds, and the order of every
+// force sum depends only on which pairs touch), on 1 and 2 threads, and across a
+// checkpoint/restart, replacements, bonds and bond breaking included.
 #include <doctest/doctest.h>
 
 #include "model_config.hpp"
 
 #include <bpcm/block.hpp>
+#include <bpcm/io/checkpoint.hpp>
 #include <bpcm/law.hpp>
 #include <bpcm/mesh/structured.hpp>
 #include <bpcm/solve/model.hpp>
 #include <type_traits>
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
 
 using namespace bpcm;
 
@@ -100,14 +104,13 @@ void require_identical(const model<Config>& a, const model<Config>& b) {
   CHECK(a.blocks.nodes.x == b.blocks.nodes.x);
   CHECK(a.blocks.nodes.v == b.blocks.nodes.v);
   CHECK(a.blocks.elements.stress == b.blocks.elements.stress);
-  REQUIRE(a.particle_contacts().size() == b.particle_contacts().size());
-  for (std::size_t i = 0; i < a.particle_contacts().size(); ++i) {
-    CHECK(a.particle_contacts()[i].key == b.particle_contacts()[i].key);
-    CHECK(a.particle_contact_forces_of_step()[i].force ==
-          b.particle_contact_forces_of_step()[i].force);
+  REQUIRE(a.contacts().size() == b.contacts().size());
+  for (std::size_t i = 0; i < a.contacts().size(); ++i) {
+    CHECK(a.contacts()[i].key == b.contacts()[i].key);
+    CHECK(a.contact_forces()[i].force == b.contact_forces()[i].force);
   }
   CHECK(a.block_contacts().size() == b.block_contacts().size());
-  CHECK(a.particle_history().size() == b.particle_history().size());
+  CHECK(a.history().size() == b.history().size());
   CHECK(a.kinetic_energy() == b.kinetic_energy());
   CHECK(a.time_step() == b.time_step());
   CHECK(a.replacements.size() == b.replacements.size());
@@ -134,7 +137,7 @@ TEST_CASE_TEMPLATE("a Verlet skin changes no result of the coupled model, replac
     plain.step();
     skinned.step();
     require_identical(plain, skinned);
-    most_contacts = std::max(most_contacts, plain.particle_contacts().size());
+    most_contacts = std::max(most_contacts, plain.contacts().size());
     most_block_contacts = std::max(most_block_contacts, plain.block_contacts().size());
   }
   MESSAGE("particle broad phases: ", skinned.particle_broad_phase_runs(), " of ",
@@ -181,4 +184,72 @@ TEST_CASE("a negative Verlet skin is rejected with its value") {
   m.settings.verlet_skin = -0.01;
   CHECK_THROWS_WITH(m.use_stable_time_step(),
                     doctest::Contains("verlet_skin must be >= 0, got -0.01"));
+}
+
+namespace {
+void use_threads(int threads) {
+#if defined(_OPENMP)
+  omp_set_num_threads(threads);
+#else
+  (void)threads;
+#endif
+}
+
+template <class Config>
+bpcm::index intact_bonds(const model<Config>& m) {
+  bpcm::index n = 0;
+  const auto& h = m.history();
+  for (bpcm::index i = 0; i < h.size(); ++i)
+    if (h.keys()[static_cast<std::size_t>(i)].kind == contact_kind::particle_particle &&
+        brittle_mohr_coulomb::intact<Config::dim>(h.state(i)))
+      ++n;
+  return n;
+}
+}  // namespace
+
+TEST_CASE_TEMPLATE(
+    "the coupled model is bit-identical on 1 and 2 threads and across a checkpoint/restart", T,
+    skin_2d, skin_3d) {
+  // Every loop threaded, however short, and chunks of 8 particles, so that many pairs cross
+  // from one thread's chunk to another's.
+  const long threshold = bpcm::parallel_min_iterations;
+  bpcm::parallel_min_iterations = 1;
+  const auto prepare = [](model<T>& m) {
+    build(m);
+    m.settings.verlet_skin = 0.2 * radius;
+    m.settings.particles_per_chunk = 8;
+    m.use_stable_time_step();
+  };
+  const auto run = [](model<T>& m, int threads, int from, int to) {
+    use_threads(threads);
+    for (int s = from; s < to; ++s) {
+      if (s == 120) m.replace(m.blocks.bodies[1].first_element + 1);
+      m.step();
+    }
+  };
+  const int steps = 300;
+  model<T> one(7), two(7);
+  prepare(one);
+  prepare(two);
+  run(one, 1, 0, 1);
+  const bpcm::index bonds_at_start = intact_bonds(one);
+  run(one, 1, 1, steps);
+  run(two, 2, 0, steps);
+  require_identical(one, two);
+  // The run covered what the comparison needs: a replacement, and bonds that broke.
+  CHECK(one.replacements.size() >= 1);
+  CHECK(bonds_at_start > 20);
+  CHECK(intact_bonds(one) < bonds_at_start);
+  // Half a run on 2 threads, a checkpoint one step after the replacement (its particles' first
+  // contacts just initialised), read into a model built with another seed, the rest on 1 thread.
+  model<T> first(7);
+  prepare(first);
+  run(first, 2, 0, 121);
+  const std::vector<unsigned char> bytes = checkpoint_bytes(first);
+  model<T> resumed(99);
+  restore_checkpoint(resumed, bytes, "memory");
+  run(resumed, 1, 121, steps);
+  require_identical(one, resumed);
+  bpcm::parallel_min_iterations = threshold;
+  use_threads(2);
 }

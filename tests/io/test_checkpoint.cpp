@@ -59,7 +59,7 @@ model<breaking_2d> breaking_scene() {
 
 std::vector<contact_key> intact_bonds(const model<breaking_2d>& m) {
   std::vector<contact_key> keys;
-  const auto& h = m.particle_history();
+  const auto& h = m.history();
   for (bpcm::index i = 0; i < h.size(); ++i)
     if (brittle_mohr_coulomb::intact<2>(h.state(i))) keys.push_back(h.keys()[i]);
   return keys;
@@ -92,7 +92,7 @@ TEST_CASE("N steps, checkpoint, restart, N steps is bit for bit 2N steps, throug
   for (int s = 0; s < n; ++s) a.step();
   int broken = 0;  // bonds intact at step N that are broken (or gone) at 2N
   for (const contact_key& k : bonds_at_n) {
-    const auto* s = a.particle_history().find(k);
+    const auto* s = a.history().find(k);
     if (!s || !brittle_mohr_coulomb::intact<2>(*s)) ++broken;
   }
   INFO("replacements ", replaced_at_n, " -> ", a.replacements.size(), ", bonds intact at N ",
@@ -119,8 +119,8 @@ TEST_CASE("N steps, checkpoint, restart, N steps is bit for bit 2N steps, throug
   CHECK(same_bits(a.particles.q, b.particles.q));
   CHECK(a.replacements.size() == b.replacements.size());
   CHECK(a.rng() == b.rng());
-  const auto& ha = a.particle_history();
-  const auto& hb = b.particle_history();
+  const auto& ha = a.history();
+  const auto& hb = b.history();
   REQUIRE(ha.size() == hb.size());
   for (bpcm::index i = 0; i < ha.size(); ++i) {
     CHECK(ha.keys()[i] == hb.keys()[i]);
@@ -188,7 +188,7 @@ TEST_CASE(
   bytes[8] = 9;
   CHECK_THROWS_WITH(restore(bytes),
                     "bpcm: ck.bpcm: byte 8: checkpoint format version 9, this "
-                    "build reads version 3");
+                    "build reads version 4");
   bytes = good;
   bytes[12] = 3;
   CHECK_THROWS_WITH(restore(bytes),

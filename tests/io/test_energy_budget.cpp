@@ -125,7 +125,7 @@ TEST_CASE("a frictionless elastic particle impact gives back what the contact to
   INFO("kinetic before ", budget.initial().kinetic_translation, " J, after ",
        r.kinetic_translation + r.kinetic_rotation, " J, contacts took at most ", took,
        " J and keep ", -r.work_contacts, " J");
-  CHECK(m.particle_contacts().empty());  // the particles have separated
+  CHECK(m.contacts().empty());  // the particles have separated
   CHECK(took > 0.3 * budget.initial().kinetic_translation);
   // Leap-frog's discrete impact (partial first and last steps) loses a fraction of a percent.
   CHECK(std::abs(r.work_contacts) < 5e-3 * budget.initial().kinetic_translation);
@@ -157,8 +157,8 @@ TEST_CASE("a bonded bar pulled apart breaks: the budget closes and the break dis
   const double k0 = m.kinetic_energy();
   m.run_until(0.02, budget);
   int intact = 0;
-  for (bpcm::index h = 0; h < m.particle_history().size(); ++h)
-    intact += brittle_mohr_coulomb::intact<2>(m.particle_history().state(h)) ? 1 : 0;
+  for (bpcm::index h = 0; h < m.history().size(); ++h)
+    intact += brittle_mohr_coulomb::intact<2>(m.history().state(h)) ? 1 : 0;
   const energy_row& r0 = budget.current();
   INFO("intact bonds ", intact, " of ", n - 1, "; kinetic ", k0, " -> ",
        r0.kinetic_translation + r0.kinetic_rotation, " J; contacts took ", -r0.work_contacts,

@@ -110,7 +110,7 @@ TEST_CASE("bedding slope: the body breaks into particles, mass is kept, frames r
   CHECK(has(parts, "points " + std::to_string(m.particles.size())));
   CHECK(has(parts, "cells vertex " + std::to_string(m.particles.size())));
   const std::string contacts = read_back(dir / "bedding_contacts_00000.vtu");
-  CHECK(has(contacts, "cells line " + std::to_string(m.particle_contacts().size())));
+  CHECK(has(contacts, "cells line " + std::to_string(m.contacts().size())));
 }
 
 TEST_CASE("bedding slope: a repeat with the same seed is bit-identical") {

@@ -123,8 +123,8 @@ TEST_CASE("model frames: blocks, particles and contacts read back with the right
   const std::string contacts = summary(dir / "run_contacts_00002.vtu");
   INFO(contacts);
   char lines[64];
-  std::snprintf(lines, sizeof lines, "cells line %zu\n", m.particle_contacts().size());
-  CHECK(m.particle_contacts().size() > 0);
+  std::snprintf(lines, sizeof lines, "cells line %zu\n", m.contacts().size());
+  CHECK(m.contacts().size() > 0);
   CHECK(contacts.find(lines) != std::string::npos);
   CHECK(contacts.find("cell_field bonded 1 ") != std::string::npos);
 

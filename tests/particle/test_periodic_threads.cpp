@@ -118,7 +118,7 @@ TEST_CASE("a periodic box shorter than two interaction reaches is rejected") {
 
 TEST_CASE("a 5,000-sphere periodic run with a frozen base is bit-identical on 1 and 2 threads") {
   // Small thread chunks, so that many pairs cross from one chunk to the next.
-  auto run = [](int threads, std::size_t pairs_per_chunk = 1024) {
+  auto run = [](int threads, std::size_t particles_per_chunk = 256) {
 #if defined(_OPENMP)
     omp_set_num_threads(threads);
 #else
@@ -142,7 +142,7 @@ TEST_CASE("a 5,000-sphere periodic run with a frozen base is bit-identical on 1 
         }
     sys.gravity = vec<3>(0.43837115, 0.0, -0.89879405);
     sys.skin = verlet_skin<3>(0.1);
-    sys.pairs_per_chunk = pairs_per_chunk;
+    sys.particles_per_chunk = particles_per_chunk;
     sys.set_time_step(1e-4, true);
     for (int s = 0; s < 30; ++s) sys.step();
     return sys;

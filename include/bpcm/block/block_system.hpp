@@ -24,23 +24,9 @@
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/mesh.hpp"
 #include "bpcm/solve/damping.hpp"
-
-// Loops over elements and nodes run on OpenMP threads when the library is built with OpenMP and
-// the loop is long enough: below the threshold the fork/join of every step costs more than it
-// saves, and on a loaded machine a short parallel loop can run many times slower than a serial
-// one.
-#define BPCM_BLOCK_PRAGMA(text) _Pragma(#text)
-#if defined(_OPENMP)
-#define BPCM_BLOCK_PARALLEL_FOR(n) \
-  BPCM_BLOCK_PRAGMA(omp parallel for schedule(static) if ((n) >= block_parallel_threshold))
-#else
-#define BPCM_BLOCK_PARALLEL_FOR(n)
-#endif
+#include "bpcm/solve/parallel.hpp"
 
 namespace bpcm {
-
-/// Loop length from which block loops use OpenMP threads.
-inline constexpr index block_parallel_threshold = 20000;
 
 template <element E, block_law L, damping_policy Damping = no_damping>
 class block_system {
@@ -137,7 +123,7 @@ class block_system {
     const index count = elements.size();
     element_forces_.resize(static_cast<std::size_t>(count));
     current_volume_.resize(static_cast<std::size_t>(count));
-    BPCM_BLOCK_PARALLEL_FOR(count)
+    BPCM_PARALLEL_FOR(count)
     for (index e = 0; e < count; ++e) element_step(e, dt);
     for (index e = 0; e < count; ++e)
       if (!(current_volume_[e] > 0.0))
@@ -149,7 +135,7 @@ class block_system {
     static_assert(sizeof(nodal_forces<E>) == sizeof(double) * D * E::nodes);
     const double* forces = element_forces_.empty() ? nullptr : element_forces_.front().data();
     const index n = nodes.size();
-    BPCM_BLOCK_PARALLEL_FOR(n)
+    BPCM_PARALLEL_FOR(n)
     for (index i = 0; i < n; ++i) {
       vec<D> f = vec<D>::Zero();
       for (index k = incidence_offset_[i]; k < incidence_offset_[i + 1]; ++k)

@@ -8,12 +8,14 @@
 
 #include "bpcm/block/node_store.hpp"
 #include "bpcm/core/concepts.hpp"
+#include "bpcm/solve/parallel.hpp"
 
 namespace bpcm {
 
 template <int D, damping_policy Damping>
 void leapfrog_nodes(node_store<D>& n, const Damping& damping, double dt, double kick = 1.0) {
   const index count = n.size();
+  BPCM_PARALLEL_FOR(count)
   for (index i = 0; i < count; ++i) {
     const double m = n.m[i];
     for (int k = 0; k < D; ++k) {

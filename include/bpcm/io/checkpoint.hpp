@@ -51,7 +51,7 @@
 namespace bpcm {
 
 // 2: the extras section; 3: replacement records carry their preload energy.
-inline constexpr std::uint32_t checkpoint_version = 3;
+inline constexpr std::uint32_t checkpoint_version = 4;
 inline constexpr std::size_t checkpoint_header_size = 32;
 
 namespace detail {
@@ -293,11 +293,12 @@ struct checkpoint_access {
     w.put(rng.str());
     w.put(m.replacements), w.put(m.time), w.put(m.step_count);
     w.put(m.gravity_), w.put(m.dt_), w.put(m.kick_), w.put(m.auto_step_);
-    w.put(m.topology_changed_), w.put(m.table_.materials()), w.put(m.table_.entries()),
-        w.put(m.table_.entries_set());
+    const auto& table = m.phase_.table();
+    w.put(m.topology_changed_), w.put(table.materials()), w.put(table.entries()),
+        w.put(table.entries_set());
     w.put(m.body_material_), w.put(m.cell_body_), w.put(m.live_incidence_);
     w.put(m.facets_), w.put(m.facet_local_), w.put(m.springs_);
-    save_history(m.particle_history_, w);
+    save_history(m.phase_.history(), w);
     save_history(m.block_history_, w);
     w.put(m.pending_stress_);
   }
@@ -493,7 +494,7 @@ struct checkpoint_access {
     m.kick_ = kick;
     m.auto_step_ = auto_step != 0;
     m.topology_changed_ = topology_changed != 0;
-    m.table_ =
+    m.phase_.table() =
         contact_table<typename M::params>::restore(materials, std::move(table), std::move(set));
     m.body_material_ = std::move(body_material);
     m.cell_body_ = std::move(cell_body);
@@ -501,9 +502,9 @@ struct checkpoint_access {
     m.facets_ = std::move(facets);
     m.facet_local_ = std::move(facet_local);
     m.springs_ = std::move(springs);
-    m.particle_history_ = std::move(particle_history);
     m.block_history_ = std::move(block_history);
     m.pending_stress_ = std::move(pending);
+    m.restored(particle_history);
     if (extras) {
       extras->records_ = std::move(read_extras.records_);
       extras->source = r.source();

@@ -231,9 +231,9 @@ class model_frames {
   static vtk::unstructured_grid contact_grid(const Model& m) {
     constexpr int D = Model::D;
     using law = typename Model::contact_law_type;
-    const auto& contacts = m.particle_contacts();
-    const auto& forces = m.particle_contact_forces_of_step();
-    const auto& history = m.particle_history();
+    const auto& contacts = m.contacts();
+    const auto& forces = m.contact_forces();
+    const auto& history = m.history();
     vtk::unstructured_grid g;
     vtk::field fn{"normal_force", 1, {}}, fs{"shear_force", 1, {}}, bonded{"bonded", 1, {}};
     vtk::field kind{"kind", 1, {}};
@@ -287,7 +287,7 @@ class bond_tracker {
   void update(const Model& m) {
     constexpr int D = Model::D;
     using law = typename Model::contact_law_type;
-    const auto& h = m.particle_history();
+    const auto& h = m.history();
     const auto keys = h.keys();
     intact_now_.clear();
     if constexpr (requires(const typename Model::state& s) { law::template intact<D>(s); }) {

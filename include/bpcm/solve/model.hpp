@@ -53,7 +53,9 @@
 #include "bpcm/particle/particle_store.hpp"
 #include "bpcm/solve/contact_history.hpp"
 #include "bpcm/solve/damping.hpp"
+#include "bpcm/solve/parallel.hpp"
 #include "bpcm/solve/particle_integrator.hpp"
+#include "bpcm/solve/particle_phase.hpp"
 #include "bpcm/solve/time_step.hpp"
 
 namespace bpcm {
@@ -96,6 +98,9 @@ struct model_settings {
   /// it changes the speed only, never a result. 0: a full broad phase every step. Worth it when
   /// things move slowly against the particle size: about a quarter of the mean radius.
   double verlet_skin = 0.0;
+  /// Work unit of the threads in the particle phase (particle_phase::particles_per_chunk):
+  /// results do not depend on the thread count, but another value reorders some force sums.
+  std::size_t particles_per_chunk = 2048;
   bool lock_rotation = false;     ///< particles translate only
   bool replacement = true;        ///< delete failed elements and generate particles
   bool bond_new_contacts = true;  ///< first contacts of generated particles are bonded
@@ -176,18 +181,13 @@ class model {
   }
 
   /// Contact parameters between contact materials a and b (symmetric).
-  void set_contact(int a, int b, const params& p) { table_.set(a, b, p); }
+  void set_contact(int a, int b, const params& p) { phase_.set_contact(a, b, p); }
 
-  const params& contact_params(int a, int b) const { return table_.at(a, b); }
+  const params& contact_params(int a, int b) const { return phase_.contact_params(a, b); }
 
   /// Bonds particles a and b with the strengths of their contact parameters.
   void bond(index a, index b) requires bonding_contact_law<contact_law_type, D> {
-    require(a >= 0 && b >= 0 && a < particles.size() && b < particles.size() && a != b,
-            "bond: bad particle pair (", a, ", ", b, ") for ", particles.size(), " particles");
-    if (a > b) std::swap(a, b);
-    const params& p = contact_params(particles.material[a], particles.material[b]);
-    particle_history_.insert({a, b, contact_kind::particle_particle},
-                             contact_law_type::template bonded_state<D>(p));
+    phase_.bond(particles, a, b);
   }
 
   /// Bonds the interface between bodies a and b (a cemented joint): the block–block contacts
@@ -234,9 +234,7 @@ class model {
   void set_time_step(double dt, bool force = false) {
     require(std::isfinite(dt) && dt > 0.0, "time step must be positive, got ", dt);
     if (!force) {
-      detect();
-      double crit = contact_time_step();
-      if (blocks.elements.size() > 0) crit = std::min(crit, blocks.critical_time_step());
+      const double crit = critical_time_step();
       require(dt <= crit, "time step ", dt, " s exceeds the stable limit ", crit,
               " s (element Courant and contact springs, docs/theory.md §2.3); use a smaller step "
               "or force it");
@@ -245,6 +243,15 @@ class model {
     dt_ = dt;
   }
   double time_step() const { return dt_; }
+
+  /// The stability limit itself: the element Courant limit and the contact spring limit, without
+  /// the safety factors.
+  double critical_time_step() {
+    detect();
+    double crit = contact_time_step();
+    if (blocks.elements.size() > 0) crit = std::min(crit, blocks.critical_time_step());
+    return crit;
+  }
 
   // ---- stepping ----
 
@@ -261,12 +268,11 @@ class model {
     detect();
     // 2. forces
     blocks.clear_forces();
-    particles.clear_forces();
     blocks.add_internal_forces(dt_);
     blocks.add_gravity();
-    for (index i = 0; i < particles.size(); ++i)
-      if (!particles.fixed[i]) particles.f[i] += particles.m[i] * gravity_;
-    particle_contact_forces(damp);
+    // The particle phase sets every particle's force to its weight and adds all particle
+    // contacts, with the replacement screen on the fresh ones (start_unloaded).
+    phase_.forces(scene(), gravity_, dt_, damp, replacement_screen{this});
     block_contact_forces(damp);
     // 3. integrate (the first step from rest is a half kick, so s = at²/2 exactly)
     leapfrog_nodes(blocks.nodes, damp, dt_, kick_);
@@ -375,20 +381,14 @@ class model {
 
   // ---- observation ----
 
-  /// Contacts of the last detection.
-  struct particle_contact {
-    contact_key key;
-    vec<D> normal;  ///< body 1 → body 2 (block → particle; particle a → particle b)
-    vec<D> point;
-    double overlap;
-    std::array<index, 3> nodes{no_index, no_index, no_index};
-    std::array<double, 3> weights{0.0, 0.0, 0.0};
-    int node_count = 0;
-    index facet = no_index;  ///< the block facet touched (particle–block contacts)
-  };
-  const std::vector<particle_contact>& particle_contacts() const { return contacts_; }
-  const std::vector<contact_force<D>>& particle_contact_forces_of_step() const { return forces_; }
-  const contact_history<state>& particle_history() const { return particle_history_; }
+  /// Particle contacts of the last step (pairs and particle–block, in key order), their forces
+  /// and states (the history also holds bonds waiting for the next rebuild): the particle
+  /// phase's views, as dem_system has them.
+  using particle_contact = active_contact<D>;
+  const std::vector<particle_contact>& contacts() const { return phase_.contacts(); }
+  const std::vector<contact_force<D>>& contact_forces() const { return phase_.contact_forces(); }
+  const contact_history<state>& history() const { return phase_.history(); }
+  /// Block–block contacts (semi-springs and semi-edges) of the last detection.
   const std::vector<block_contact<D>>& block_contacts() const { return block_contacts_; }
   const std::vector<facet<D>>& facets() const { return facets_; }
 
@@ -413,7 +413,7 @@ class model {
   }
   /// Broad-phase runs so far for the particles (one per detection without a Verlet skin) and
   /// for the block semi-springs.
-  long long particle_broad_phase_runs() const { return particle_cache_.rebuilds; }
+  long long particle_broad_phase_runs() const { return phase_.rebuilds(); }
   long long spring_broad_phase_runs() const { return spring_cache_.rebuilds; }
   index live_elements() const {
     index n = 0;
@@ -442,10 +442,12 @@ class model {
     std::vector<std::array<index, D + 1>> cells(static_cast<std::size_t>(ne));
     std::vector<char> alive(static_cast<std::size_t>(ne));
     cell_body_.resize(static_cast<std::size_t>(ne));
+    cell_material_.resize(static_cast<std::size_t>(ne));
     for (index e = 0; e < ne; ++e) {
       cells[e] = blocks.elements.nodes[e];
       alive[e] = blocks.elements.alive[e] ? 1 : 0;
       cell_body_[e] = static_cast<int>(blocks.elements.body[e]);
+      cell_material_[e] = body_material_[blocks.elements.body[e]];
     }
     facets_ = free_facets<D>(blocks.nodes.x, cells, &alive);
     facet_local_.resize(facets_.size());
@@ -539,129 +541,88 @@ class model {
       if (cache.boxes[a].overlaps(boxes_[f])) out.particle_facet.emplace_back(a, f);
   }
 
-  /// contact_key's order, (a, b, kind) lexicographically, written out: the defaulted <=> was
-  /// left out of line by GCC and its calls took 5 % of a step in the merges.
-  static bool key_less(const contact_key& x, const contact_key& y) {
-    if (x.a != y.a) return x.a < y.a;
-    if (x.b != y.b) return x.b < y.b;
-    return x.kind < y.kind;
-  }
-
-  /// Whether facets_ is the facet list the candidate caches were built on (a replacement, or
-  /// a checkpoint read into this model, changes it); if not, both caches are rebuilt.
+  /// Whether facets_ is the facet list the semi-spring candidates were built on (a
+  /// replacement, or a checkpoint read into this model, changes it); if not, they are rebuilt.
   void check_cached_facets() {
     const bool same = std::equal(facets_.begin(), facets_.end(), cached_facets_.begin(),
                                  cached_facets_.end(), [](const facet<D>& x, const facet<D>& y) {
                                    return x.cell == y.cell && x.nodes == y.nodes;
                                  });
     if (same) return;
-    particle_skin_.invalidate();
     spring_skin_.invalidate();
     cached_facets_ = facets_;
   }
 
-  void detect() {
-    if (topology_changed_) refresh_topology();
-    const double tol = settings.contact_tolerance;
-    facet_boxes<D>(blocks.nodes.x, facets_, boxes_);
-    if (settings.verlet_skin > 0.0) check_cached_facets();
-    find_candidates(broad_, particle_skin_, particle_cache_, span_of<vec<D>>(particles.x),
-                    span_of<double>(particles.r), tol, candidates_);
-    particle_pair_contacts<D>(particles.x, particles.r, candidates_.particle_particle, tol, pairs_);
-    particle_block_contacts<D>(particles.x, particles.r, blocks.nodes.x, facets_,
-                               candidates_.particle_facet, tol, block_hits_);
-    contacts_.clear();
-    for (const auto& pc : pairs_)
-      contacts_.push_back({{pc.a, pc.b, contact_kind::particle_particle},
-                           pc.hit.normal,
-                           pc.hit.point,
-                           -pc.hit.gap});
-    if constexpr (bonding_contact_law<contact_law_type, D>) add_intact_bonds();
-    // Key order by merging sorted runs instead of sorting: the pairs come in candidate order,
-    // sorted by (a, b), and the intact bonds after them sorted too; the particle–block
-    // contacts come sorted by (particle, facet) and need sorting by cell only within a
-    // particle. Keys are unique, so the merged order is the one std::sort gives.
-    block_run_.clear();
-    for (const auto& bc : block_hits_) {
-      particle_contact c{{bc.particle, bc.cell, contact_kind::particle_block},
-                         bc.hit.normal,
-                         bc.hit.point,
-                         -bc.hit.gap};
-      c.nodes = bc.nodes;
-      c.weights = bc.hit.weights;
-      c.node_count = bc.hit.node_count;
-      c.facet = bc.facet;
-      block_run_.push_back(c);
-    }
-    const auto by_key = [](const particle_contact& x, const particle_contact& y) {
-      return key_less(x.key, y.key);
-    };
-    for (std::size_t begin = 0; begin < block_run_.size();) {
-      std::size_t end = begin + 1;
-      while (end < block_run_.size() && block_run_[end].key.a == block_run_[begin].key.a) ++end;
-      if (end - begin > 1)
-        std::sort(block_run_.begin() + static_cast<std::ptrdiff_t>(begin),
-                  block_run_.begin() + static_cast<std::ptrdiff_t>(end), by_key);
-      begin = end;
-    }
-    if (contacts_.size() > pairs_.size()) {  // bonds were appended
-      const auto pairs_end = contacts_.begin() + static_cast<std::ptrdiff_t>(pairs_.size());
-      merged_.resize(contacts_.size());
-      std::merge(contacts_.begin(), pairs_end, pairs_end, contacts_.end(), merged_.begin(), by_key);
-      contacts_.swap(merged_);
-    }
-    merged_.resize(contacts_.size() + block_run_.size());
-    std::merge(contacts_.begin(), contacts_.end(), block_run_.begin(), block_run_.end(),
-               merged_.begin(), by_key);
-    contacts_.swap(merged_);
-    // A broad phase that broke its contract (unsorted candidates) still gets the key order.
-    if (!std::is_sorted(contacts_.begin(), contacts_.end(), by_key))
-      std::sort(contacts_.begin(), contacts_.end(), by_key);
-    keys_.clear();
-    for (const auto& c : contacts_) keys_.push_back(c.key);
-    // An unchanged key list keeps every state where it is: merging would copy them in place.
-    if (!std::equal(keys_.begin(), keys_.end(), particle_history_.keys().begin(),
-                    particle_history_.keys().end()))
-      particle_history_.merge(keys_);
-    if (!pending_stress_.empty()) initialise_generated_contacts();
-    for (std::size_t i = 0; i < contacts_.size(); ++i) {
-      const particle_contact& c = contacts_[i];
-      const bool pair = c.key.kind == contact_kind::particle_particle;
-      const bool new_geometry = particle_origin[c.key.a] != no_index ||
-                                (pair && particle_origin[c.key.b] != no_index) ||
-                                (!pair && freed_facet(c.facet));
-      const double r =
-          pair ? std::min(particles.r[c.key.a], particles.r[c.key.b]) : particles.r[c.key.a];
-      if (new_geometry && c.overlap > stale_overlap * r)
-        start_unloaded(particle_history_.state(static_cast<index>(i)));
-    }
-    detect_blocks();
+  /// After a checkpoint was read into this model: the per-cell contact materials and the
+  /// particle contact states (the candidates are rebuilt at the next step).
+  void restored(const contact_history<state>& particle_history) {
+    cell_material_.resize(cell_body_.size());
+    for (std::size_t e = 0; e < cell_body_.size(); ++e)
+      cell_material_[e] = body_material_[static_cast<std::size_t>(cell_body_[e])];
     freed_.clear();
+    phase_.restore(particle_history);
   }
 
-  /// Bonded pairs that geometry no longer finds (apart but still held).
-  /// The detected pairs (contacts_ so far) and the history are both in key order, so one walk
-  /// finds which bonds the geometry missed; they are appended in key order.
-  void add_intact_bonds() {
-    const std::size_t detected = contacts_.size();
-    const auto keys = particle_history_.keys();
-    std::size_t at = 0;
-    for (std::size_t h = 0; h < keys.size(); ++h) {
-      const contact_key& key = keys[h];
-      if (key.kind != contact_kind::particle_particle) continue;
-      if (!contact_law_type::template intact<D>(particle_history_.state(static_cast<index>(h))))
-        continue;
-      while (at < detected && key_less(contacts_[at].key, key)) ++at;
-      if (at < detected && contacts_[at].key == key) continue;
-      const vec<D> d = particles.x[key.b] - particles.x[key.a];
-      const double dist = d.norm();
-      require(dist > 0.0, "bonded particles ", key.a, " and ", key.b, " have coincident centres");
-      const vec<D> n = d / dist;
-      const double gap = dist - particles.r[key.a] - particles.r[key.b];
-      contacts_.push_back(
-          {key, n, (particles.x[key.a] + (particles.r[key.a] + 0.5 * gap) * n).eval(), -gap});
-    }
+  /// What the particle phase acts on.
+  particle_scene<D> scene() { return {particles, blocks.nodes, facets_, cell_material_}; }
+
+  /// The run-time settings the particle phase takes from model_settings.
+  void configure_phase() {
+    const double s = settings.verlet_skin;
+    require(std::isfinite(s) && s >= 0.0, "model: verlet_skin must be >= 0, got ", s);
+    if (phase_.skin.skin() != s) phase_.skin = verlet_skin<D>(s);
+    phase_.contact_tolerance = settings.contact_tolerance;
+    require(settings.particles_per_chunk > 0, "model: particles_per_chunk must be > 0, got ",
+            settings.particles_per_chunk);
+    phase_.particles_per_chunk = settings.particles_per_chunk;
   }
+
+  /// Detection before the forces: the facets after replacements, the Eq. 30 initialisation of
+  /// the first contacts of generated particles, and the block–block contacts. The particle
+  /// contacts themselves are found by the particle phase inside its force pass.
+  void detect() {
+    if (topology_changed_) {
+      refresh_topology();
+      phase_.invalidate();
+    }
+    configure_phase();
+    facet_boxes<D>(blocks.nodes.x, facets_, boxes_);
+    if (settings.verlet_skin > 0.0) check_cached_facets();
+    // After a replacement: the contacts now, screened (freed facets are screened here only),
+    // and the first contacts of the generated particles initialised.
+    if (!pending_stress_.empty() || !freed_.empty()) {
+      phase_.detect(scene(), replacement_screen{this});
+      if (!pending_stress_.empty()) initialise_generated_contacts();
+    }
+    freed_.clear();
+    detect_blocks();
+  }
+
+  /// The screen of the particle phase's force pass: a fresh contact of a generated particle,
+  /// or of a facet freed by the last replacements, found deeper than stale_overlap × its size
+  /// starts unloaded (see start_unloaded).
+  struct replacement_screen {
+    static constexpr bool active = requires(state st) {
+      bool(st.started);
+      contact_law_type::template preload<D>(st, 0.0, vec<D>());
+    };
+    const model* m;
+    void pair(index a, index b, double overlap, state& st) const {
+      if constexpr (active) {
+        if (st.started) return;
+        if (m->particle_origin[a] == no_index && m->particle_origin[b] == no_index) return;
+        if (overlap > stale_overlap * std::min(m->particles.r[a], m->particles.r[b]))
+          m->start_unloaded(st);
+      }
+    }
+    void block(index p, index facet, double overlap, state& st) const {
+      if constexpr (active) {
+        if (st.started) return;
+        if (m->particle_origin[p] == no_index && !m->freed_facet(facet)) return;
+        if (overlap > stale_overlap * m->particles.r[p]) m->start_unloaded(st);
+      }
+    }
+  };
 
   /// The first contacts of particles generated by the last replacements: bonded with the
   /// element's strength (if the law bonds and settings.bond_new_contacts), and, for the contacts
@@ -692,20 +653,34 @@ class model {
       const voigt* stress;
       double area;
     };
+    // The contacts of generated particles, in key order, with their states (phase_.detect()
+    // found them at the current positions).
+    std::vector<particle_contact> contacts;
+    std::vector<state*> states;
+    phase_.visit_contacts(scene(), [&](const particle_contact& c, state& st) {
+      const bool pair = c.key.kind == contact_kind::particle_particle;
+      if (!stress_of(c.key.a) && !(pair && stress_of(c.key.b))) return;
+      contacts.push_back(c);
+      states.push_back(&st);
+    });
+    const auto params_of = [this](const particle_contact& c) -> const params& {
+      return phase_.params_of(scene(), c);
+    };
+    const auto kinematics = [this](const particle_contact& c) {
+      return phase_.kinematics(scene(), c, 0.0);
+    };
     std::vector<crossing> crossings;
-    for (std::size_t i = 0; i < contacts_.size(); ++i) {
-      const particle_contact& c = contacts_[i];
+    for (std::size_t i = 0; i < contacts.size(); ++i) {
+      const particle_contact& c = contacts[i];
       const bool pair = c.key.kind == contact_kind::particle_particle;
       const voigt* sa = stress_of(c.key.a);
       const voigt* sb = pair ? stress_of(c.key.b) : nullptr;
-      if (!sa && !sb) continue;
       if constexpr (bonding_contact_law<contact_law_type, D>)
         if (settings.bond_new_contacts)
-          particle_history_.state(static_cast<index>(i)) =
-              contact_law_type::template bonded_state<D>(params_of(c));
+          *states[i] = contact_law_type::template bonded_state<D>(params_of(c));
       const bool internal = sa && sb && particle_origin[c.key.a] == particle_origin[c.key.b];
       if (internal) continue;
-      const double area = equivalent_area<D>(kinematics(c, 0.0));
+      const double area = equivalent_area<D>(kinematics(c));
       for (const auto& [p, s] : {std::pair{c.key.a, sa}, std::pair{c.key.b, sb}}) {
         if (!s) continue;
         const index e = particle_origin[p];
@@ -730,7 +705,7 @@ class model {
       // two sides' tractions; records of one contact are adjacent.
       for (std::size_t r = 0; r < crossings.size();) {
         const std::size_t i = crossings[r].contact;
-        const particle_contact& c = contacts_[i];
+        const particle_contact& c = contacts[i];
         vec<D> t = vec<D>::Zero();
         int n = 0;
         const std::size_t first_record = r;
@@ -743,12 +718,9 @@ class model {
         }
         t /= n;
         const double fn = t.dot(c.normal);  // positive in compression
-        contact_law_type::template preload<D>(particle_history_.state(static_cast<index>(i)), fn,
-                                              (t - fn * c.normal).eval());
-        if constexpr (requires {
-                        contact_law_type::template stiffness<D>(params_of(c), kinematics(c, 0.0));
-                      }) {
-          const auto k = contact_law_type::template stiffness<D>(params_of(c), kinematics(c, 0.0));
+        contact_law_type::template preload<D>(*states[i], fn, (t - fn * c.normal).eval());
+        {
+          const auto k = contact_law_type::template stiffness<D>(params_of(c), kinematics(c));
           const double ft2 = (t - fn * c.normal).squaredNorm();
           const double energy =
               0.5 * fn * fn / k.normal + (k.tangential > 0.0 ? 0.5 * ft2 / k.tangential : 0.0);
@@ -902,69 +874,6 @@ class model {
 
   // ---- forces ----
 
-  const params& params_of(const particle_contact& c) const {
-    if (c.key.kind == contact_kind::particle_block)
-      return contact_params(particles.material[c.key.a],
-                            body_material_[blocks.elements.body[c.key.b]]);
-    return contact_params(particles.material[c.key.a], particles.material[c.key.b]);
-  }
-
-  contact_kinematics<D> kinematics(const particle_contact& c, double dt) const {
-    contact_kinematics<D> k;
-    k.kind = c.key.kind;
-    k.normal = c.normal;
-    k.overlap = c.overlap;
-    k.dt = dt;
-    if (c.key.kind == contact_kind::particle_block) {
-      const index p = c.key.a;
-      vec<D> v1 = vec<D>::Zero();
-      double m1 = 0.0;
-      for (int j = 0; j < c.node_count; ++j) {
-        v1 += c.weights[j] * blocks.nodes.v[c.nodes[j]];
-        m1 += c.weights[j] * blocks.nodes.m[c.nodes[j]];
-      }
-      const vec<D> v2 =
-          particles.v[p] + dimension<D>::spin_velocity(particles.w[p], c.point - particles.x[p]);
-      k.du = (v2 - v1) * dt;
-      k.radius_2 = particles.r[p];
-      const double mp = particles.m[p];
-      k.reduced_mass = m1 > 0.0 ? mp * m1 / (mp + m1) : mp;
-    } else {
-      const index a = c.key.a, b = c.key.b;
-      const vec<D> va =
-          particles.v[a] + dimension<D>::spin_velocity(particles.w[a], c.point - particles.x[a]);
-      const vec<D> vb =
-          particles.v[b] + dimension<D>::spin_velocity(particles.w[b], c.point - particles.x[b]);
-      k.du = (vb - va) * dt;
-      k.radius_1 = particles.r[a];
-      k.radius_2 = particles.r[b];
-      const double ma = particles.m[a], mb = particles.m[b];
-      k.reduced_mass = ma * mb / (ma + mb);
-    }
-    return k;
-  }
-
-  template <class Damp>
-  void particle_contact_forces(const Damp& damp) {
-    forces_.resize(contacts_.size());
-    for (std::size_t i = 0; i < contacts_.size(); ++i) {
-      const particle_contact& c = contacts_[i];
-      const params& p = params_of(c);
-      contact_kinematics<D> k = kinematics(c, dt_);
-      if constexpr (contact_damping_policy<Damp>)
-        k.normal_dashpot = damp.normal_dashpot(contact_law_type::template stiffness<D>(p, k).normal,
-                                               k.reduced_mass, dt_);
-      forces_[i] =
-          contact_law_type::template force<D>(p, particle_history_.state(static_cast<index>(i)), k);
-      if (c.key.kind == contact_kind::particle_block) {
-        apply_particle_block_force<D>(particles, c.key.a, blocks.nodes, c.nodes, c.weights,
-                                      c.node_count, c.point, forces_[i].force);
-      } else {
-        apply_particle_pair_force<D>(particles, c.key.a, c.key.b, c.point, forces_[i].force);
-      }
-    }
-  }
-
   /// Kinematics of a block–block contact: body 1 is the son (target) facet, body 2 the mother's
   /// semi-spring or semi-edge; the spring has the tributary area A_s and the length h/κ, with h
   /// the mother facet's size (its length in 2D, the square root of its area in 3D).
@@ -993,10 +902,15 @@ class model {
     return k;
   }
 
+  /// The block–block contacts: kinematics and law for every contact (threads, one slot
+  /// each), then the forces on the nodes in contact order (every node's sum in a fixed order).
   template <class Damp>
   void block_contact_forces(const Damp& damp) {
-    for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
-      const block_contact<D>& c = block_contacts_[i];
+    const auto nc = static_cast<std::ptrdiff_t>(block_contacts_.size());
+    block_force_.resize(block_contacts_.size());
+    BPCM_PARALLEL_FOR(nc)
+    for (std::ptrdiff_t i = 0; i < nc; ++i) {
+      const block_contact<D>& c = block_contacts_[static_cast<std::size_t>(i)];
       const facet<D>& mother = facets_[c.mother_facet];
       const facet<D>& son = facets_[c.son_facet];
       const params& p = contact_params(body_material_[blocks.elements.body[mother.cell]],
@@ -1005,58 +919,35 @@ class model {
       if constexpr (contact_damping_policy<Damp>)
         k.normal_dashpot = damp.normal_dashpot(contact_law_type::template stiffness<D>(p, k).normal,
                                                k.reduced_mass, dt_);
-      const contact_force<D> f =
-          contact_law_type::template force<D>(p, block_history_.state(static_cast<index>(i)), k);
+      block_force_[static_cast<std::size_t>(i)] =
+          contact_law_type::template force<D>(p, block_history_.state(static_cast<index>(i)), k)
+              .force;
+    }
+    for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
+      const block_contact<D>& c = block_contacts_[i];
+      const facet<D>& mother = facets_[c.mother_facet];
+      const facet<D>& son = facets_[c.son_facet];
+      const vec<D>& f = block_force_[i];
       for (int j = 0; j < D; ++j) {
-        blocks.nodes.f[mother.nodes[j]] += c.hit.mother_weights[j] * f.force;
-        blocks.nodes.f[son.nodes[j]] -= c.hit.target_weights[j] * f.force;
+        blocks.nodes.f[mother.nodes[j]] += c.hit.mother_weights[j] * f;
+        blocks.nodes.f[son.nodes[j]] -= c.hit.target_weights[j] * f;
       }
     }
   }
 
-  /// Spring limit 2/√(max λ) over particles and block nodes (solve/time_step.hpp), with one
-  /// possible contact per particle against a block and an equal particle.
+  /// Spring limit 2/√(max λ) over particles and block nodes (solve/time_step.hpp): the
+  /// particle contacts at the current positions and those that may form (the particle phase),
+  /// then the block–block springs on the nodes.
   double contact_time_step() {
     const double inf = std::numeric_limits<double>::infinity();
-    const double lever = settings.lock_rotation ? 0.0 : 1.0 / dimension<D>::inertia_factor;
     stable_step_bound bound(static_cast<std::size_t>(particles.size()));
     std::vector<double> node_lambda(static_cast<std::size_t>(blocks.nodes.size()), 0.0);
+    phase_.detect(scene());
+    phase_.add_springs(scene(), settings.lock_rotation, bound, node_lambda);
     auto node_spring = [&](index n, double w, double k) {
       if (blocks.nodes.m[n] > 0.0 && !blocks.nodes.fully_fixed(n))
         node_lambda[n] += w * k / blocks.nodes.m[n];
     };
-    for (const auto& c : contacts_) {
-      const contact_stiffness s =
-          contact_law_type::template stiffness<D>(params_of(c), kinematics(c, 0.0));
-      const double k = s.normal + s.tangential;
-      if (c.key.kind == contact_kind::particle_block) {
-        if (!particles.fixed[c.key.a]) {
-          bound.add(c.key.a, particles.m[c.key.a], inf, s.normal);
-          bound.add(c.key.a, particles.m[c.key.a], inf, s.tangential, lever);
-        }
-        for (int j = 0; j < c.node_count; ++j) node_spring(c.nodes[j], 2.0 * c.weights[j], k);
-      } else {
-        for (auto [i, j] : {std::pair{c.key.a, c.key.b}, std::pair{c.key.b, c.key.a}}) {
-          if (particles.fixed[i]) continue;
-          bound.add(i, particles.m[i], particles.fixed[j] ? inf : particles.m[j], s.normal);
-          bound.add(i, particles.m[i], particles.fixed[j] ? inf : particles.m[j], s.tangential,
-                    lever);
-        }
-      }
-    }
-    for (index i = 0; i < particles.size(); ++i) {
-      if (particles.fixed[i]) continue;
-      const int mi = particles.material[i];
-      for (int other = 0; other < table_.materials(); ++other) {
-        const params* p = table_.find(mi, other);
-        if (!p) continue;
-        contact_kinematics<D> k;
-        k.kind = contact_kind::particle_particle;
-        k.radius_1 = k.radius_2 = particles.r[i];
-        const contact_stiffness s = contact_law_type::template stiffness<D>(*p, k);
-        bound.at_least(i, particles.m[i], 2.0 * (s.normal + (1.0 + lever) * s.tangential));
-      }
-    }
     for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
       const auto& c = block_contacts_[i];
       const facet<D>& mother = facets_[c.mother_facet];
@@ -1083,7 +974,8 @@ class model {
   double kick_ = 0.5;  // the first step starts from rest: v^{½} = v^0 + ½Δt a^0
   bool auto_step_ = true;
   bool topology_changed_ = true;
-  contact_table<params> table_;
+  particle_phase<D, contact_law_type, broad_phase_type> phase_;
+  std::vector<int> cell_material_;  // contact material of every cell (the particle phase's)
   std::vector<int> body_material_;
   std::vector<int> cell_body_;
   std::vector<int> live_incidence_;
@@ -1091,24 +983,21 @@ class model {
   std::vector<int> facet_local_;
   std::vector<char> freed_;  // per facet: freed by the last replacements (refresh_topology)
   std::vector<aabb<D>> boxes_;
-  broad_phase_type broad_, spring_broad_;
-  candidate_pairs<D> candidates_, spring_candidates_;
+  broad_phase_type spring_broad_;
+  candidate_pairs<D> spring_candidates_;
   // The Verlet skin's caches (find_candidates). They change no result, so a checkpoint need
   // not hold them: a model read from one rebuilds them at its first detection.
-  verlet_skin<D> particle_skin_, spring_skin_;
-  candidate_cache particle_cache_, spring_cache_;
+  verlet_skin<D> spring_skin_;
+  candidate_cache spring_cache_;
   std::vector<facet<D>> cached_facets_;
-  std::vector<particle_pair_contact<D>> pairs_;
-  std::vector<particle_block_contact<D>> block_hits_;
-  std::vector<particle_contact> contacts_, block_run_, merged_;
-  std::vector<contact_key> keys_, block_keys_;
-  std::vector<contact_force<D>> forces_;
-  contact_history<state> particle_history_, block_history_;
+  std::vector<contact_key> block_keys_;
+  contact_history<state> block_history_;
   std::vector<semi_spring<D>> springs_;
   std::vector<vec<D>> spring_x_;
   std::vector<double> spring_r_;
   std::vector<std::pair<index, index>> facet_pairs_;
   std::vector<block_contact<D>> block_contacts_;
+  std::vector<vec<D>> block_force_;  // per block–block contact, on the mother (this step)
   std::vector<spawned_particle<D>> spawned_;
   std::vector<std::pair<index, voigt>> pending_stress_;
   std::vector<std::pair<index, index>> bonded_bodies_;

@@ -10,6 +10,7 @@
 /// simply restarts fresh, as a vanished contact does in solve/contact_history.hpp. At a rebuild the
 /// states move to the new candidate list in one linear pass over the two sorted key lists.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -62,12 +63,12 @@ struct pair_contact_list {
   std::vector<std::uint8_t> image;   ///< periodic image of b (periodic_image_table code)
   std::vector<double> reduced_mass;  ///< m* (the free particle's mass against a frozen one)
   std::vector<State> state;          ///< contact state, fresh while out of contact
-  /// Particles are taken in chunks of consecutive indices, cut where about `pairs_per_chunk`
-  /// candidates have been counted (so the chunks carry equal work, and their bounds depend on
-  /// the candidate list only, never on the thread count). A pair whose two particles lie in one
-  /// chunk is "internal": the chunk's thread adds its force to both. A "cross" pair (b in a
-  /// later chunk) adds to a at once and leaves its force on b in its slot, which b gathers
-  /// after all chunks are done.
+  /// Particles are taken in chunks of `particles_per_chunk` consecutive indices (so the chunk
+  /// bounds depend on the particle count only: not on the thread count, and not on which
+  /// candidates the broad phase found). A pair whose two particles lie in one chunk is
+  /// "internal": the chunk's thread adds its force to both. A "cross" pair (b in a later chunk)
+  /// adds to a at once and leaves its force on b in its slot, which b gathers after all chunks
+  /// are done.
   std::vector<std::uint8_t> cross;       ///< b lies in a later chunk than a
   std::vector<std::size_t> chunk_begin;  ///< first candidate of every chunk, then size()
   std::vector<index> offset, entries;    ///< CSR: the cross pairs of every particle b, ascending
@@ -95,25 +96,25 @@ struct pair_contact_list {
 
   /// Chunks, cross flags and the CSR lists of the cross pairs of every particle, ascending:
   /// the order of every particle's sum is then independent of the thread count.
-  void index_by_chunk(std::size_t particles, std::size_t pairs_per_chunk) {
-    require(pairs_per_chunk > 0, "pairs per chunk must be positive, got ", pairs_per_chunk);
+  void index_by_chunk(std::size_t particles, std::size_t particles_per_chunk) {
+    require(particles_per_chunk > 0, "particles per chunk must be positive, got ",
+            particles_per_chunk);
     const std::size_t n = size();
+    const std::size_t chunks =
+        std::max<std::size_t>(1, (particles + particles_per_chunk - 1) / particles_per_chunk);
     chunk_begin.assign(1, 0);
+    for (std::size_t c = 1; c < chunks; ++c) {
+      const auto first = static_cast<index>(c * particles_per_chunk);
+      chunk_begin.push_back(
+          static_cast<std::size_t>(std::lower_bound(a.begin(), a.end(), first) - a.begin()));
+    }
+    chunk_begin.push_back(n);
     cross.resize(n);
     offset.assign(particles + 1, 0);
-    // Chunk bounds: a new chunk starts at the first candidate of a new particle a once the
-    // current chunk holds pairs_per_chunk candidates. end_particle: first particle of the next.
-    std::size_t first = 0;
-    while (first < n) {
-      std::size_t stop = std::min(n, first + pairs_per_chunk);
-      while (stop < n && a[stop] == a[stop - 1]) ++stop;
-      const index end_particle = stop < n ? a[stop] : static_cast<index>(particles);
-      for (std::size_t k = first; k < stop; ++k) {
-        cross[k] = static_cast<std::uint8_t>(b[k] >= end_particle);
-        if (cross[k]) ++offset[static_cast<std::size_t>(b[k]) + 1];
-      }
-      chunk_begin.push_back(stop);
-      first = stop;
+    for (std::size_t k = 0; k < n; ++k) {
+      cross[k] = static_cast<std::uint8_t>(static_cast<std::size_t>(b[k]) / particles_per_chunk !=
+                                           static_cast<std::size_t>(a[k]) / particles_per_chunk);
+      if (cross[k]) ++offset[static_cast<std::size_t>(b[k]) + 1];
     }
     for (std::size_t i = 1; i <= particles; ++i) offset[i] += offset[i - 1];
     entries.resize(static_cast<std::size_t>(offset[particles]));

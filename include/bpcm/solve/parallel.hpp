@@ -1,9 +1,9 @@
 #pragma once
 /// \file
-/// OpenMP work sharing for the per-contact and per-particle loops of the DEM driver. Only loops
-/// whose iterations write disjoint data use it: each contact writes its own force slot and each
-/// particle gathers its own contacts in a fixed order, so the results are bit-identical for any
-/// number of threads (no atomics, no reductions whose order depends on the schedule). Without
+/// OpenMP work sharing for the per-contact, per-particle, per-element and per-node loops. Only
+/// loops whose iterations write disjoint data use it: each contact writes its own force slot and
+/// each particle gathers its own contacts in a fixed order, so the results are bit-identical for
+/// any number of threads (no atomics, no reductions whose order depends on the schedule). Without
 /// OpenMP the loops run serially and the pragma disappears (no unknown-pragma warning).
 
 #define BPCM_PRAGMA(x) _Pragma(#x)
@@ -24,8 +24,11 @@
 
 namespace bpcm {
 
-/// Loops shorter than this run serially (solve/parallel.hpp).
-inline constexpr long parallel_min_iterations = 4096;
+/// Loops shorter than this run serially: below it the fork and join of a parallel region cost
+/// more than they save, and on a loaded machine a short parallel loop can run many times slower
+/// than a serial one. A run-time knob, so that a test can thread the loops of a small scene
+/// (the results do not depend on it).
+inline long parallel_min_iterations = 4096;
 
 /// Threads the parallel loops will use (1 without OpenMP).
 inline int parallel_threads() {

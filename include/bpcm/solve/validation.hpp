@@ -19,7 +19,7 @@ void check_initial_overlaps(model<Config>& m, double max_fraction = 0.1) {
   require(max_fraction >= 0.0, "check_initial_overlaps: the bound must be >= 0, got ",
           max_fraction);
   (void)m.stable_time_step();  // detects the contacts
-  for (const auto& c : m.particle_contacts()) {
+  for (const auto& c : m.contacts()) {
     const index a = c.key.a, b = c.key.b;
     if (c.key.kind == contact_kind::particle_particle) {
       const double r = std::min(m.particles.r[a], m.particles.r[b]);

@@ -1,0 +1,1013 @@
+#pragma once
+/// \file
+/// The particle phase: everything a driver needs to put contact forces on particles, written
+/// once for `dem_system` (particles against prescribed blocks) and `model<Config>` (particles
+/// against deforming blocks). It owns the broad phase and its Verlet candidates, the per-candidate
+/// pair states (solve/pair_contact_list.hpp), the particle–block contacts and their history, the
+/// waiting bonds, the material-pair parameter table (law/contact_table.hpp) and the spring part of
+/// the stable time step; the driver owns the stores and passes them in as a `particle_scene`.
+///
+/// One call of forces():
+///   1. when the Verlet skin says so: broad phase (periodic images included), the candidate pair
+///      list rebuilt with the contact states moved onto it by key; intact bonds stay candidates
+///      at any distance. Particle–block contacts (one per particle and block cell, on the closest
+///      feature) are found at x^n with their history;
+///   2. gravity, then per candidate pair the narrow phase at x^n and, in contact, the kinematics
+///      at the contact point with the half-step velocities v^{n−½}, ω^{n−½} (Eq. 15), the law
+///      and the force on both particles; then the particle–block contacts, whose reactions go to
+///      the block nodes.
+///
+/// Between rebuilds nothing keyed is touched: a candidate that leaves contact restarts its state
+/// fresh, as a vanished contact does.
+///
+/// Threads and reproducibility: the particles are cut into chunks of `particles_per_chunk`
+/// consecutive indices. A pair within one chunk is added to both particles by the chunk's thread
+/// as it is found; a pair across chunks leaves b's share in its slot, which b gathers afterwards
+/// in candidate order. The order of every particle's sum therefore depends only on which pairs
+/// touch and on the chunk size, not on the thread count and not on the candidate list: a run is
+/// bit-identical for any number of threads, any Verlet skin, and after a checkpoint/restart that
+/// rebuilds the candidates from scratch (solve/parallel.hpp).
+///
+/// Hooks: a driver that changes the geometry under the contacts (the coupled model's replacement)
+/// passes a `Screen` to forces(); it sees every touching contact whose state has not started yet,
+/// before the law, and may start it unloaded (solve/model.hpp). `visit_contacts` hands out the
+/// contacts in key order with writable states (the Eq. 30 preload of generated particles).
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "bpcm/block/node_store.hpp"
+#include "bpcm/core/concepts.hpp"
+#include "bpcm/core/error.hpp"
+#include "bpcm/core/mesh.hpp"
+#include "bpcm/detect/candidates.hpp"
+#include "bpcm/detect/particle_block.hpp"
+#include "bpcm/detect/particle_pair.hpp"
+#include "bpcm/detect/periodic.hpp"
+#include "bpcm/detect/verlet.hpp"
+#include "bpcm/law/contact_batch.hpp"
+#include "bpcm/law/contact_kinematics.hpp"
+#include "bpcm/law/contact_table.hpp"
+#include "bpcm/particle/particle_store.hpp"
+#include "bpcm/solve/contact_history.hpp"
+#include "bpcm/solve/damping.hpp"
+#include "bpcm/solve/pair_contact_list.hpp"
+#include "bpcm/solve/parallel.hpp"
+#include "bpcm/solve/particle_integrator.hpp"
+#include "bpcm/solve/spatial_sort.hpp"
+#include "bpcm/solve/time_step.hpp"
+
+namespace bpcm {
+
+/// A contact found by the last detection, in key order (aligned with the contact history).
+template <int D>
+struct active_contact {
+  contact_key key;
+  vec<D> normal;  ///< body 1 → body 2 (block → particle; particle a → particle b)
+  vec<D> point;
+  double overlap;
+  std::array<index, 3> nodes{no_index, no_index, no_index};  ///< block nodes (particle–block)
+  std::array<double, 3> weights{0.0, 0.0, 0.0};
+  int node_count = 0;
+  vec<D> shift = vec<D>::Zero();  ///< periodic image offset of particle b (pairs)
+  index facet = no_index;         ///< the block facet touched (particle–block)
+};
+
+/// What the particles meet: the particle store, the block nodes (their positions, half-step
+/// velocities and masses; the reactions are added to their forces), the free block facets and the
+/// contact material of every block cell. The driver owns them; the phase only reads and adds.
+template <int D>
+struct particle_scene {
+  particle_store<D>& particles;
+  node_store<D>& nodes;
+  std::span<const facet<D>> facets;
+  std::span<const int> cell_material;
+};
+
+/// The Screen of forces() that does nothing (dem_system).
+struct no_contact_screen {
+  static constexpr bool active = false;
+  template <class State>
+  void pair(index, index, double, State&) const {}
+  template <class State>
+  void block(index, index, double, State&) const {}
+};
+
+template <int D, class Law, class BroadPhase>
+requires contact_law<Law, D> && broad_phase<BroadPhase, D>
+class particle_phase {
+ public:
+  using params = typename Law::params;
+  using state = typename Law::template state<D>;
+  static constexpr bool bonding = bonding_contact_law<Law, D>;
+
+  BroadPhase broad;
+  double contact_tolerance = 0.0;  ///< paper Eq. 2
+  /// Broad-phase candidates are reused until something moved more than half this skin
+  /// (detect/verlet.hpp); 0 rebuilds them whenever anything moved.
+  verlet_skin<D> skin{0.0};
+  /// Periodic axes for particles (none by default); set before the first step.
+  periodic_box<D> box;
+  /// Work unit of the threads: consecutive particles per chunk (see the file comment). It
+  /// does not depend on the thread count, so neither do the results; another value reorders
+  /// some force sums (round-off only).
+  std::size_t particles_per_chunk = 2048;
+
+  explicit particle_phase(BroadPhase b = BroadPhase{}) : broad(b) {}
+
+  // ---- parameters and bonds ----
+
+  /// Contact parameters between materials a and b (symmetric).
+  void set_contact(int a, int b, const params& p) { table_.set(a, b, p); }
+  const params& contact_params(int a, int b) const { return table_.at(a, b); }
+  const contact_table<params>& table() const { return table_; }
+  contact_table<params>& table() { return table_; }
+
+  /// Bonds particles a and b with the initial strengths of their contact parameters; the bond
+  /// holds them together (tension up to T·A_eq, Eq. 19) until it breaks, even across a gap. It
+  /// waits for the next rebuild, which makes it a candidate.
+  void bond(const particle_store<D>& particles, index a, index b) requires bonding {
+    require(a >= 0 && b >= 0 && a < particles.size() && b < particles.size() && a != b,
+            "bond: bad particle pair (", a, ", ", b, ") for ", particles.size(), " particles");
+    if (a > b) std::swap(a, b);
+    const params& p = contact_params(particles.material[a], particles.material[b]);
+    waiting_.insert({a, b, contact_kind::particle_particle}, Law::template bonded_state<D>(p));
+    invalidate();
+  }
+
+  /// The candidates and the particle–block contacts must be found again (particles, facets or
+  /// radii changed, a checkpoint was read).
+  void invalidate() {
+    skin.invalidate();
+    detected_ = false;
+    ++version_;
+  }
+
+  /// Puts the states of a contact history (a checkpoint's) back: pairs wait for the next
+  /// rebuild as bonds do, particle–block contacts go to their keyed history.
+  void restore(const contact_history<state>& h) {
+    std::vector<contact_key> pair_keys, block_keys;
+    std::vector<state> pair_states, block_states;
+    for (index i = 0; i < h.size(); ++i) {
+      const contact_key& k = h.keys()[static_cast<std::size_t>(i)];
+      const bool pair = k.kind == contact_kind::particle_particle;
+      (pair ? pair_keys : block_keys).push_back(k);
+      (pair ? pair_states : block_states).push_back(h.state(i));
+    }
+    waiting_ = keyed(pair_keys, pair_states);
+    block_history_ = keyed(block_keys, block_states);
+    pairs_ = {};
+    block_contacts_.clear();
+    invalidate();
+  }
+
+  // ---- one step ----
+
+  /// Contacts at the current positions without forces: which candidates touch, and the
+  /// particle–block contacts (before a time-step estimate, or before visit_contacts). The
+  /// screen sees every contact found, as in forces().
+  template <class Screen = no_contact_screen>
+  void detect(particle_scene<D> s, const Screen& screen = Screen{}) {
+    if (skin.needs_rebuild(s.particles.x, s.nodes.x)) rebuild(s);
+    for (std::size_t e = 0; e < pairs_.size(); ++e) {
+      bool held = false;
+      if constexpr (bonding) held = Law::template intact<D>(pairs_.state[e]);
+      pair_geometry g;
+      if (pair_contact(s.particles.x.data(), s.particles.r.data(), e, held, g)) {
+        pairs_.active[e] = 1;
+        if constexpr (Screen::active)
+          screen.pair(pairs_.a[e], pairs_.b[e], g.overlap, pairs_.state[e]);
+      } else if (pairs_.active[e]) {
+        leave_contact(e);
+      }
+    }
+    x_step_.assign(s.particles.x.begin(), s.particles.x.end());
+    r_step_.assign(s.particles.r.begin(), s.particles.r.end());
+    detect_blocks(s);
+    if constexpr (Screen::active)
+      for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
+        const active_contact<D>& c = block_contacts_[i];
+        screen.block(c.key.a, c.facet, c.overlap, block_history_.state(static_cast<index>(i)));
+      }
+    block_force_.assign(block_contacts_.size(), contact_force<D>{});
+    detected_ = true;
+    ++version_;
+  }
+
+  /// Sets every particle force to its weight (zero for fixed ones) and its torque to zero, then
+  /// adds every contact's force and torque (pairs, then particle–block contacts) and the
+  /// reactions on the block nodes.
+  template <class Damp, class Screen = no_contact_screen>
+  void forces(particle_scene<D> s, const vec<D>& gravity, double dt, const Damp& damp,
+              const Screen& screen = Screen{}) {
+    if (skin.needs_rebuild(s.particles.x, s.nodes.x)) rebuild(s);
+    detect_blocks(s);
+    pair_forces(s, gravity, dt, damp, screen);
+    block_forces(s, dt, damp, screen);
+    detected_ = true;
+    ++version_;
+  }
+
+  /// Adds to `bound` the springs of the current contacts and, for every free particle, those of
+  /// one contact with a block and one with an equal particle that may form (docs/theory.md §2.3);
+  /// adds to `node_lambda` (when not empty) Σ 2 w k / m of every free block node a particle
+  /// touches. Normal and tangential springs are summed: conservative by up to
+  /// √(1 + (1 + m r²/I) k_t/k_n) for a single contact.
+  void add_springs(particle_scene<D> s, bool lock_rotation, stable_step_bound& bound,
+                   std::span<double> node_lambda = {}) {
+    if (!detected_) detect(s);
+    const particle_store<D>& ps = s.particles;
+    const double lever = lock_rotation ? 0.0 : 1.0 / dimension<D>::inertia_factor;
+    const double inf = std::numeric_limits<double>::infinity();
+    for (const auto& c : contacts()) {
+      const contact_stiffness k =
+          Law::template stiffness<D>(params_of(s, c), kinematics(s, c, 0.0));
+      if (c.key.kind == contact_kind::particle_block) {
+        if (!ps.fixed[c.key.a]) {
+          bound.add(c.key.a, ps.m[c.key.a], inf, k.normal);
+          bound.add(c.key.a, ps.m[c.key.a], inf, k.tangential, lever);
+        }
+        if (!node_lambda.empty())
+          for (int j = 0; j < c.node_count; ++j) {
+            const index n = c.nodes[j];
+            if (s.nodes.m[n] > 0.0 && !s.nodes.fully_fixed(n))
+              node_lambda[static_cast<std::size_t>(n)] +=
+                  2.0 * c.weights[j] * (k.normal + k.tangential) / s.nodes.m[n];
+          }
+      } else {
+        const index a = c.key.a, b = c.key.b;
+        const double ma = ps.fixed[a] ? inf : ps.m[a];
+        const double mb = ps.fixed[b] ? inf : ps.m[b];
+        for (auto [i, mj] : {std::pair{a, mb}, std::pair{b, ma}}) {
+          if (ps.fixed[i]) continue;
+          bound.add(i, ps.m[i], mj, k.normal);
+          bound.add(i, ps.m[i], mj, k.tangential, lever);
+        }
+      }
+    }
+    // Contacts that may form: with a block of a material paired with the particle's, and with
+    // an equal particle of a paired material when there is another particle.
+    const int materials = table_.materials();
+    std::vector<char> block_material(static_cast<std::size_t>(materials), 0),
+        particle_material(static_cast<std::size_t>(materials), 0);
+    for (int m : s.cell_material)
+      if (m < materials) block_material[m] = 1;
+    for (int m : ps.material)
+      if (m < materials) particle_material[m] = 1;
+    for (index i = 0; i < ps.size(); ++i) {
+      const int mi = ps.material[i];
+      if (ps.fixed[i] || mi >= materials) continue;
+      for (int other = 0; other < materials; ++other) {
+        const params* found = table_.find(mi, other);
+        if (!found) continue;
+        contact_kinematics<D> k;
+        k.reduced_mass = ps.m[i];
+        if (block_material[other]) {
+          k.kind = contact_kind::particle_block;
+          k.radius_2 = ps.r[i];
+          const contact_stiffness st = Law::template stiffness<D>(*found, k);
+          bound.at_least(i, ps.m[i], st.normal + (1.0 + lever) * st.tangential);
+        }
+        if (particle_material[other] && ps.size() > 1) {
+          k.kind = contact_kind::particle_particle;
+          k.radius_1 = k.radius_2 = ps.r[i];
+          const contact_stiffness st = Law::template stiffness<D>(*found, k);
+          bound.at_least(i, ps.m[i], 2.0 * (st.normal + (1.0 + lever) * st.tangential));
+        }
+      }
+    }
+  }
+
+  /// Puts the particle store in Morton order of cells one largest diameter wide and renumbers
+  /// everything of the phase that holds particle indices: the pair list and its states
+  /// (mirrored where the two bodies swap), the particle–block history and the waiting bonds.
+  /// Returns the permutation: slot i now holds the particle that was at order[i].
+  std::vector<index> sort_particles(particle_store<D>& particles) {
+    using mirror = contact_state_mirror<Law>;
+    if constexpr (!mirror::template available<D>) {
+      (void)particles;
+      fail("particle_phase: spatial sorting needs a contact law whose state can be mirrored ",
+           "(contact_state_mirror, solve/spatial_sort.hpp)");
+    } else {
+      const auto n = static_cast<std::size_t>(particles.size());
+      std::vector<index> order(n);
+      for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<index>(i);
+      if (n < 2) return order;
+      double r_max = 0.0;
+      for (double r : particles.r) r_max = std::max(r_max, r);
+      order = spatial_order<D>(particles.x, 2.0 * r_max);
+      std::vector<index> now(n);  // old index → new index
+      for (std::size_t i = 0; i < n; ++i) now[static_cast<std::size_t>(order[i])] = index(i);
+      permute_particles<D>(particles, order);
+      // Pairs: new numbers, a < b (mirroring swapped states), then sorted by (a, b).
+      const std::size_t ne = pairs_.size();
+      std::vector<std::size_t> by_key(ne);
+      for (std::size_t e = 0; e < ne; ++e) {
+        index a = now[static_cast<std::size_t>(pairs_.a[e])];
+        index b = now[static_cast<std::size_t>(pairs_.b[e])];
+        if (a > b) {
+          std::swap(a, b);
+          mirror::template apply<D>(pairs_.state[e]);
+        }
+        pairs_.a[e] = a;
+        pairs_.b[e] = b;
+        by_key[e] = e;
+      }
+      std::sort(by_key.begin(), by_key.end(), [this](std::size_t x, std::size_t y) {
+        return std::pair{pairs_.a[x], pairs_.b[x]} < std::pair{pairs_.a[y], pairs_.b[y]};
+      });
+      pair_contact_list<D, state>& sorted = spare_;
+      sorted.clear_topology();
+      sorted.state.clear();
+      sorted.active.clear();
+      for (std::size_t e : by_key) {
+        sorted.a.push_back(pairs_.a[e]);
+        sorted.b.push_back(pairs_.b[e]);
+        sorted.state.push_back(pairs_.state[e]);
+        sorted.active.push_back(pairs_.active[e]);
+      }
+      std::swap(pairs_, spare_);
+      // Particle–block contacts and waiting bonds: keyed histories with new numbers.
+      const auto renumber = [&now](const contact_history<state>& h, bool pairs) {
+        std::vector<std::pair<contact_key, state>> items;
+        for (std::size_t i = 0; i < h.keys().size(); ++i) {
+          contact_key k = h.keys()[i];
+          state st = h.state(static_cast<index>(i));
+          k.a = now[static_cast<std::size_t>(k.a)];
+          if (pairs) {
+            k.b = now[static_cast<std::size_t>(k.b)];
+            if (k.a > k.b) {
+              std::swap(k.a, k.b);
+              mirror::template apply<D>(st);
+            }
+          }
+          items.push_back({k, st});
+        }
+        std::sort(items.begin(), items.end(),
+                  [](const auto& x, const auto& y) { return x.first < y.first; });
+        std::vector<contact_key> keys;
+        std::vector<state> states;
+        for (const auto& it : items) keys.push_back(it.first), states.push_back(it.second);
+        return keyed(keys, states);
+      };
+      block_history_ = renumber(block_history_, false);
+      waiting_ = renumber(waiting_, true);
+      block_contacts_.clear();
+      skin.invalidate();  // the recorded positions belong to the old numbering
+      detected_ = false;
+      ++version_;
+      return order;
+    }
+  }
+
+  /// Visits every contact of the last detection in key order as fn(contact, state&): pairs in
+  /// contact (and intact bonds), then particle–block contacts, merged by key.
+  template <class Fn>
+  void visit_contacts(particle_scene<D> s, Fn&& fn) {
+    struct entry {
+      contact_key key;
+      bool pair;
+      std::size_t i;
+    };
+    std::vector<entry> all;
+    for (std::size_t e = 0; e < pairs_.size(); ++e)
+      if (pairs_.active[e])
+        all.push_back({{pairs_.a[e], pairs_.b[e], contact_kind::particle_particle}, true, e});
+    for (std::size_t i = 0; i < block_contacts_.size(); ++i)
+      all.push_back({block_contacts_[i].key, false, i});
+    std::sort(all.begin(), all.end(), [](const entry& x, const entry& y) { return x.key < y.key; });
+    for (const entry& x : all) {
+      if (x.pair) {
+        pair_geometry g;
+        pair_contact(s.particles.x.data(), s.particles.r.data(), x.i, true, g);
+        active_contact<D> c{x.key, g.normal, g.point, g.overlap};
+        c.shift = image_.shift[pairs_.image[x.i]];
+        fn(std::as_const(c), pairs_.state[x.i]);
+      } else {
+        fn(std::as_const(block_contacts_[x.i]), block_history_.state(static_cast<index>(x.i)));
+      }
+    }
+    ++version_;
+  }
+
+  // ---- views ----
+
+  /// Contacts of the last step, in key order, with their forces and states (intact bonds
+  /// waiting for the next rebuild are in history() only). The per-step storage is per
+  /// candidate; these views collect the contacts on demand and are kept until the next step.
+  const std::vector<active_contact<D>>& contacts() const {
+    refresh_view();
+    return view_contacts_;
+  }
+  const std::vector<contact_force<D>>& contact_forces() const {
+    refresh_view();
+    return view_forces_;
+  }
+  const contact_history<state>& history() const {
+    refresh_view();
+    return view_history_;
+  }
+  /// Number of Verlet candidate pairs (touching or not) of the last rebuild.
+  std::size_t candidate_count() const { return pairs_.size(); }
+  /// Number of thread work chunks of the last rebuild.
+  std::size_t pair_chunks() const { return pairs_.chunk_begin.size() - 1; }
+  /// Number of broad-phase runs so far.
+  long long rebuilds() const { return rebuilds_; }
+
+  /// Parameters and kinematics of a collected contact (time-step estimates, Eq. 30).
+  const params& params_of(particle_scene<D> s, const active_contact<D>& c) const {
+    if (c.key.kind == contact_kind::particle_block)
+      return contact_params(s.particles.material[c.key.a], s.cell_material[c.key.b]);
+    return contact_params(s.particles.material[c.key.a], s.particles.material[c.key.b]);
+  }
+
+  /// Kinematics of contact c over a step dt; a particle–block contact's reduced mass takes the
+  /// block's mass at the contact point (Σ w m of the nodes; none for a prescribed block).
+  contact_kinematics<D> kinematics(particle_scene<D> s, const active_contact<D>& c,
+                                   double dt) const {
+    const particle_store<D>& ps = s.particles;
+    contact_kinematics<D> k;
+    k.kind = c.key.kind;
+    k.normal = c.normal;
+    k.overlap = c.overlap;
+    k.dt = dt;
+    if (c.key.kind == contact_kind::particle_block) {
+      const index p = c.key.a;
+      vec<D> v1 = vec<D>::Zero();
+      double m1 = 0.0;
+      for (int j = 0; j < c.node_count; ++j) {
+        v1 += c.weights[j] * s.nodes.v[c.nodes[j]];
+        m1 += c.weights[j] * s.nodes.m[c.nodes[j]];
+      }
+      const vec<D> v2 = ps.v[p] + dimension<D>::spin_velocity(ps.w[p], c.point - ps.x[p]);
+      k.du = (v2 - v1) * dt;
+      k.radius_2 = ps.r[p];
+      const double mp = ps.m[p];
+      k.reduced_mass = m1 > 0.0 ? mp * m1 / (mp + m1) : mp;
+    } else {
+      const index a = c.key.a, b = c.key.b;
+      const vec<D> va = ps.v[a] + dimension<D>::spin_velocity(ps.w[a], c.point - ps.x[a]);
+      const vec<D> vb =
+          ps.v[b] + dimension<D>::spin_velocity(ps.w[b], c.point - (ps.x[b] + c.shift));
+      k.du = (vb - va) * dt;
+      k.radius_1 = ps.r[a];
+      k.radius_2 = ps.r[b];
+      k.reduced_mass = reduced_mass(ps, a, b);
+    }
+    return k;
+  }
+
+ private:
+  static contact_history<state> keyed(const std::vector<contact_key>& keys,
+                                      const std::vector<state>& states) {
+    contact_history<state> out;
+    out.merge(keys);
+    for (std::size_t i = 0; i < keys.size(); ++i) out.state(static_cast<index>(i)) = states[i];
+    return out;
+  }
+
+  static double reduced_mass(const particle_store<D>& ps, index a, index b) {
+    const double ma = ps.m[a], mb = ps.m[b];
+    if (ps.fixed[a] && !ps.fixed[b]) return mb;
+    if (ps.fixed[b] && !ps.fixed[a]) return ma;
+    return ma * mb / (ma + mb);
+  }
+
+  /// The geometry of a particle pair in contact (particle_particle of
+  /// geometry/narrow_phase.hpp, with the same arithmetic).
+  struct pair_geometry {
+    vec<D> normal;  ///< a → b
+    vec<D> point;
+    double overlap;
+  };
+
+  /// Narrow phase of candidate e at positions `x`: false when the two are farther apart than
+  /// the contact reach, unless `held` (an intact bond holds them at any distance).
+  bool pair_contact(const vec<D>* x, const double* r, std::size_t e, bool held,
+                    pair_geometry& g) const {
+    const index a = pairs_.a[e], b = pairs_.b[e];
+    const vec<D> xa = x[a];
+    const vec<D> d = (x[b] + image_.shift[pairs_.image[e]]) - xa;
+    const double dist2 = d.squaredNorm();
+    const double ra = r[a], rb = r[b];
+    const double reach = ra + rb + contact_tolerance;
+    if (!held && dist2 > reach * reach) return false;
+    const double dist = std::sqrt(dist2);
+    if (!held && !(dist <= reach)) return false;
+    if (!(dist > 0.0)) coincident(x, a, b);
+    g.normal = d * (1.0 / dist);  // one division instead of D
+    const double gap = dist - ra - rb;
+    g.point = xa + (ra + 0.5 * gap) * g.normal;
+    g.overlap = -gap;
+    return true;
+  }
+
+  [[noreturn, gnu::noinline, gnu::cold]] static void coincident(const vec<D>* x, index a, index b) {
+    fail("particles ", a, " and ", b, " have coincident centres at (", x[a].transpose(), ")");
+  }
+
+  /// A candidate that left contact: its state restarts fresh (a vanished contact's state is
+  /// dropped), its force and torque slots read zero.
+  void leave_contact(std::size_t e) {
+    pairs_.active[e] = 0;
+    pairs_.state[e] = state{};
+    pairs_.force[e] = contact_force<D>{};
+    pairs_.torque_b[e] = dimension<D>::zero_angular();
+  }
+
+  /// Broad phase (with periodic images); pairs of two frozen particles are dropped.
+  void find_candidates(particle_scene<D> s) {
+    particle_store<D>& ps = s.particles;
+    const double margin = skin.margin(contact_tolerance);
+    if (box.any())
+      for (auto& x : ps.x) box.wrap(x);
+    facet_boxes<D>(s.nodes.x, s.facets, boxes_);
+    const auto keep = [&ps](index a, index b) {
+      return !(ps.fixed[a] == frozen_particle && ps.fixed[b] == frozen_particle);
+    };
+    if (box.any()) {
+      double r_max = 0.0;
+      for (double r : ps.r) r_max = std::max(r_max, r);
+      images_.build(box, ps.x, ps.r, 2.0 * (r_max + margin));
+      broad.find(span_of<vec<D>>(images_.centres()), span_of<double>(images_.radii()),
+                 span_of<aabb<D>>(boxes_), margin, candidates_);
+      images_.map(candidates_.particle_particle, pair_candidates_, keep);
+      // Blocks are not periodic: only the real particles meet them.
+      const index n = ps.size();
+      std::erase_if(candidates_.particle_facet,
+                    [n](const std::pair<index, index>& c) { return c.first >= n; });
+    } else {
+      broad.find(span_of<vec<D>>(ps.x), span_of<double>(ps.r), span_of<aabb<D>>(boxes_), margin,
+                 candidates_);
+      pair_candidates_.clear();
+      for (const auto& [a, b] : candidates_.particle_particle)
+        if (keep(a, b)) pair_candidates_.push_back({a, b, vec<D>::Zero()});
+    }
+    skin.rebuilt(ps.x, s.nodes.x);
+  }
+
+  /// Rebuilds the candidate pair list and moves the contact states onto it by key.
+  void rebuild(particle_scene<D> s) {
+    const particle_store<D>& ps = s.particles;
+    find_candidates(s);
+    image_.build(box);
+    // The broad phase hands box overlaps; keep the pairs whose spheres are within the margin
+    // (the Verlet criterion itself). In a dense packing this drops the diagonal neighbours,
+    // about half of the boxes, which every step would otherwise test.
+    {
+      const double margin = skin.margin(contact_tolerance);
+      std::erase_if(pair_candidates_, [&](const periodic_pair<D>& pc) {
+        const double reach = ps.r[pc.a] + ps.r[pc.b] + margin;
+        return (ps.x[pc.b] + pc.shift - ps.x[pc.a]).squaredNorm() > reach * reach;
+      });
+    }
+    pair_contact_list<D, state>& next = spare_;
+    next.clear_topology();
+    // Intact bonds and waiting states stay candidates at any distance (a bond holds its pair
+    // until it breaks).
+    {
+      std::size_t extra = 0;
+      const auto add = [&](index a, index b) {
+        const auto less = [](const periodic_pair<D>& p, std::pair<index, index> k) {
+          return std::pair{p.a, p.b} < k;
+        };
+        const auto end =
+            pair_candidates_.begin() + static_cast<std::ptrdiff_t>(pair_candidates_.size() - extra);
+        const auto it = std::lower_bound(pair_candidates_.begin(), end, std::pair{a, b}, less);
+        if (it != end && it->a == a && it->b == b) return;
+        pair_candidates_.push_back({a, b, vec<D>::Zero()});
+        ++extra;
+      };
+      if constexpr (bonding)
+        for (std::size_t e = 0; e < pairs_.size(); ++e)
+          if (Law::template intact<D>(pairs_.state[e])) add(pairs_.a[e], pairs_.b[e]);
+      for (const contact_key& k : waiting_.keys()) add(k.a, k.b);
+      if (extra > 0)
+        std::sort(pair_candidates_.begin(), pair_candidates_.end(),
+                  [](const periodic_pair<D>& p, const periodic_pair<D>& q) {
+                    return std::pair{p.a, p.b} < std::pair{q.a, q.b};
+                  });
+    }
+    const std::size_t ne = pair_candidates_.size();
+    next.a.resize(ne);
+    next.b.resize(ne);
+    next.image.resize(ne);
+    next.reduced_mass.resize(ne);
+    next.state.resize(ne);
+    next.active.resize(ne);
+    std::size_t old = 0;
+    for (std::size_t e = 0; e < ne; ++e) {
+      const periodic_pair<D>& pc = pair_candidates_[e];
+      const index a = pc.a, b = pc.b;
+      next.a[e] = a;
+      next.b[e] = b;
+      next.image[e] = box.any() ? image_.code(box, pc.shift) : periodic_image_table<D>::none;
+      next.reduced_mass[e] = reduced_mass(ps, a, b);
+      // States of persisting pairs (both lists are sorted by (a, b)).
+      while (old < pairs_.size() && std::pair{pairs_.a[old], pairs_.b[old]} < std::pair{a, b})
+        ++old;
+      const bool kept = old < pairs_.size() && pairs_.a[old] == a && pairs_.b[old] == b;
+      next.state[e] = kept ? pairs_.state[old] : state{};
+      next.active[e] = kept ? pairs_.active[old] : std::uint8_t{0};
+    }
+    for (std::size_t h = 0; h < waiting_.keys().size(); ++h) {
+      const contact_key& k = waiting_.keys()[h];
+      const auto it = std::lower_bound(next.a.begin(), next.a.end(),
+                                       k.a);  // a ascending, then b within equal a
+      auto e = static_cast<std::size_t>(it - next.a.begin());
+      while (e < ne && next.a[e] == k.a && next.b[e] != k.b) ++e;
+      require(e < ne && next.a[e] == k.a, "bond (", k.a, ", ", k.b, ") lost at a rebuild");
+      next.state[e] = waiting_.state(static_cast<index>(h));
+      next.active[e] = 1;
+    }
+    waiting_.clear();
+    std::swap(pairs_, spare_);
+    pairs_.index_by_chunk(static_cast<std::size_t>(ps.size()), particles_per_chunk);
+    pairs_.reset_step_arrays();
+    ++rebuilds_;
+  }
+
+  /// Particle–block contacts at the current positions, with their history.
+  void detect_blocks(particle_scene<D> s) {
+    block_contacts_.clear();
+    if (s.facets.empty()) {
+      if (block_history_.size() > 0) block_history_.clear();
+      return;
+    }
+    particle_block_contacts<D>(s.particles.x, s.particles.r, s.nodes.x, s.facets,
+                               candidates_.particle_facet, contact_tolerance, block_hits_);
+    for (const auto& bc : block_hits_) {
+      active_contact<D> c{{bc.particle, bc.cell, contact_kind::particle_block},
+                          bc.hit.normal,
+                          bc.hit.point,
+                          -bc.hit.gap};
+      c.nodes = bc.nodes;
+      c.weights = bc.hit.weights;
+      c.node_count = bc.hit.node_count;
+      c.facet = bc.facet;
+      block_contacts_.push_back(c);
+    }
+    const auto by_key = [](const active_contact<D>& x, const active_contact<D>& y) {
+      return x.key < y.key;
+    };
+    if (!std::is_sorted(block_contacts_.begin(), block_contacts_.end(), by_key))
+      std::sort(block_contacts_.begin(), block_contacts_.end(), by_key);
+    block_keys_.clear();
+    for (const auto& c : block_contacts_) block_keys_.push_back(c.key);
+    if (!std::equal(block_keys_.begin(), block_keys_.end(), block_history_.keys().begin(),
+                    block_history_.keys().end()))
+      block_history_.merge(block_keys_);
+  }
+
+  /// Candidates are processed in blocks: a branch-free pass marks the ones in contact and
+  /// lists them, then the force pass runs over that list only (no unpredictable in/out branch
+  /// per candidate), while the block's data are still in cache.
+  static constexpr std::size_t pair_block = 128;
+  /// Laws with a batched form (law/contact_batch.hpp) run the force pass in SIMD lanes; bonds
+  /// (which hold pairs beyond contact) and screened contacts take the scalar path.
+  template <class Screen>
+  static constexpr bool batched = batch_contact_law<Law, D> && !bonding && !Screen::active;
+
+  /// The force kernel over all candidates, chunk by chunk: every thread adds the forces of its
+  /// chunks' pairs to the particles of those chunks as it finds them, then every particle
+  /// gathers the pairs that reached it across a chunk boundary. Flattened: the law and the
+  /// vector algebra inline into one loop body.
+  template <class Damp, class Screen>
+  [[gnu::flatten]] void pair_forces(particle_scene<D> s, const vec<D>& gravity, double dt,
+                                    const Damp& damp, const Screen& screen) {
+    particle_store<D>& ps = s.particles;
+    const index np = ps.size();
+    [[maybe_unused]] const std::size_t ne = pairs_.size();  // without OpenMP: unused
+    const double tol = contact_tolerance;
+    const vec<D>* x = ps.x.data();
+    const double* r = ps.r.data();
+    const index* pa = pairs_.a.data();
+    const index* pb = pairs_.b.data();
+    const std::uint8_t* image = pairs_.image.data();
+    std::uint8_t* active = pairs_.active.data();
+    // One material with its parameters set: no table look-up per contact.
+    const params* only = table_.only_material();
+    if (only && !std::all_of(ps.material.begin(), ps.material.end(), [](int m) { return m == 0; }))
+      only = nullptr;
+    BPCM_PARALLEL_FOR(np)
+    for (index q = 0; q < np; ++q) {
+      ps.f[q] = ps.fixed[q] ? vec<D>::Zero() : (ps.m[q] * gravity).eval();
+      ps.torque[q] = dimension<D>::zero_angular();
+    }
+    // The batched pass reads centre and radius of both particles of every candidate: one
+    // packed record per particle (one cache line instead of two), copied once per step.
+    if constexpr (batched<Screen>) {
+      centre_radius_.resize(static_cast<std::size_t>(np));
+      BPCM_PARALLEL_FOR(np)
+      for (index q = 0; q < np; ++q) {
+        centre_radius_[static_cast<std::size_t>(q)].template head<D>() = x[q];
+        centre_radius_[static_cast<std::size_t>(q)][D] = r[q];
+      }
+    }
+    const packed_ball* cr = centre_radius_.data();
+    const auto chunks = static_cast<std::ptrdiff_t>(pairs_.chunk_begin.size()) - 1;
+    BPCM_PARALLEL_FOR_DYNAMIC(static_cast<std::ptrdiff_t>(ne))
+    for (std::ptrdiff_t c = 0; c < chunks; ++c)
+      for (std::size_t lo = pairs_.chunk_begin[static_cast<std::size_t>(c)],
+                       end = pairs_.chunk_begin[static_cast<std::size_t>(c) + 1];
+           lo < end; lo += pair_block) {
+        const std::size_t hi = std::min(end, lo + pair_block);
+        std::array<std::uint32_t, pair_block> hit;
+        std::size_t hits = 0;
+        if constexpr (batched<Screen>) {
+          pair_batch<D, pair_block> batch;
+          typename Law::template lanes<D, pair_block> law;
+          // In contact or not, for the whole block first: no store depends on an earlier
+          // candidate's outcome, so the loads of successive candidates overlap. Then the hits
+          // are listed (a chain of cheap additions only).
+          std::array<std::uint8_t, pair_block> touch;
+          for (std::size_t e = lo; e < hi; ++e) {
+            const index a = pa[e], b = pb[e];
+            const vec<D> d =
+                (cr[b].template head<D>() + image_.shift[image[e]]) - cr[a].template head<D>();
+            const double reach = cr[a][D] + cr[b][D] + tol;
+            touch[e - lo] = d.squaredNorm() <= reach * reach;
+          }
+          for (std::size_t e = lo; e < hi; ++e) {
+            const std::uint8_t t = touch[e - lo];
+            hit[hits] = static_cast<std::uint32_t>(e);
+            hits += t;
+            if (active[e] && !t) leave_contact(e);  // rare: a contact opened
+            active[e] = t;
+          }
+          batch.size = hits;
+          batch.dt = dt;
+          for (std::size_t j = 0; j < hits; ++j) {
+            const std::size_t e = hit[j];
+            const index a = pa[e], b = pb[e];
+            const params& p = only ? *only : contact_params(ps.material[a], ps.material[b]);
+            const vec<D> d =
+                (cr[b].template head<D>() + image_.shift[image[e]]) - cr[a].template head<D>();
+            if (!(d.squaredNorm() > 0.0)) coincident(x, a, b);
+            for (int k = 0; k < D; ++k) {
+              batch.d[k][j] = d[k];
+              batch.dv[k][j] = ps.v[b][k] - ps.v[a][k];
+            }
+            if constexpr (D == 2) {
+              batch.wa[0][j] = ps.w[a];
+              batch.wb[0][j] = ps.w[b];
+            } else {
+              for (int k = 0; k < 3; ++k) {
+                batch.wa[k][j] = ps.w[a][k];
+                batch.wb[k][j] = ps.w[b][k];
+              }
+            }
+            batch.ra[j] = cr[a][D];
+            batch.rb[j] = cr[b][D];
+            batch.mass[j] = pairs_.reduced_mass[e];
+            batch.cn[j] = 0.0;
+            if constexpr (contact_damping_policy<Damp>) {
+              contact_kinematics<D> kin;
+              kin.radius_1 = r[a];
+              kin.radius_2 = r[b];
+              kin.reduced_mass = batch.mass[j];
+              batch.cn[j] =
+                  damp.normal_dashpot(Law::template stiffness<D>(p, kin).normal, batch.mass[j], dt);
+            }
+            Law::template load<D>(law, j, p, pairs_.state[e]);
+          }
+          evaluate_pair_batch<Law>(batch, law);
+          // Candidates are sorted by a: the force and torque on a are summed in registers
+          // over its run of pairs (nothing else touches a meanwhile, so the sum and its order
+          // are those of adding them one by one to the store).
+          index run = no_index;
+          vec<D> fa = vec<D>::Zero();
+          angular<D> ta_sum = dimension<D>::zero_angular();
+          for (std::size_t j = 0; j < hits; ++j) {
+            const std::size_t e = hit[j];
+            const index a = pa[e], b = pb[e];
+            if (a != run) {
+              if (run != no_index) {
+                ps.f[run] = fa;
+                ps.torque[run] = ta_sum;
+              }
+              run = a;
+              fa = ps.f[a];
+              ta_sum = ps.torque[a];
+            }
+            // The force is taken from the lanes, not read back from the record just written
+            // (a load from the upper half of a wide store stalls its forwarding).
+            vec<D> force;
+            for (int k = 0; k < D; ++k) force[k] = batch.force[k][j];
+            contact_force<D>& f = pairs_.force[e];
+            Law::template store<D>(law, j, pairs_.state[e], f);
+            f.force = force;
+            f.normal = batch.normal_force[j];
+            angular<D> ta, tb;
+            if constexpr (D == 2) {
+              ta = batch.torque_a[0][j];
+              tb = batch.torque_b[0][j];
+            } else {
+              for (int k = 0; k < 3; ++k) {
+                ta[k] = batch.torque_a[k][j];
+                tb[k] = batch.torque_b[k][j];
+              }
+            }
+            if (pairs_.cross[e]) {
+              pairs_.torque_b[e] = tb;
+            } else {
+              ps.f[b] += force;
+              ps.torque[b] += tb;
+            }
+            fa += -force;
+            ta_sum += ta;
+          }
+          if (run != no_index) {
+            ps.f[run] = fa;
+            ps.torque[run] = ta_sum;
+          }
+        } else {
+          for (std::size_t e = lo; e < hi; ++e) {
+            const index a = pa[e], b = pb[e];
+            const vec<D> d = (x[b] + image_.shift[image[e]]) - x[a];
+            const double reach = r[a] + r[b] + tol;
+            bool touch = d.squaredNorm() <= reach * reach;
+            if constexpr (bonding) touch = touch || Law::template intact<D>(pairs_.state[e]);
+            hit[hits] = static_cast<std::uint32_t>(e);
+            hits += touch;
+            if (active[e] && !touch) leave_contact(e);  // rare: a contact opened
+            active[e] = touch;
+          }
+          for (std::size_t j = 0; j < hits; ++j) {
+            const std::size_t e = hit[j];
+            bool held = false;
+            if constexpr (bonding) held = Law::template intact<D>(pairs_.state[e]);
+            pair_geometry g;
+            if (!pair_contact(x, r, e, held, g)) {  // only at the rounding edge of the first test
+              leave_contact(e);
+              continue;
+            }
+            const index a = pa[e], b = pb[e];
+            if constexpr (Screen::active) screen.pair(a, b, g.overlap, pairs_.state[e]);
+            const params& p = only ? *only : contact_params(ps.material[a], ps.material[b]);
+            const vec<D> ra = g.point - x[a];
+            const vec<D> rb = g.point - (x[b] + image_.shift[image[e]]);
+            contact_kinematics<D> kin;
+            kin.kind = contact_kind::particle_particle;
+            kin.normal = g.normal;
+            kin.overlap = g.overlap;
+            kin.dt = dt;
+            const vec<D> va = ps.v[a] + dimension<D>::spin_velocity(ps.w[a], ra);
+            const vec<D> vb = ps.v[b] + dimension<D>::spin_velocity(ps.w[b], rb);
+            kin.du = (vb - va) * dt;
+            kin.radius_1 = r[a];
+            kin.radius_2 = r[b];
+            kin.reduced_mass = pairs_.reduced_mass[e];
+            if constexpr (contact_damping_policy<Damp>)
+              kin.normal_dashpot = damp.normal_dashpot(Law::template stiffness<D>(p, kin).normal,
+                                                       kin.reduced_mass, dt);
+            const contact_force<D> f = Law::template force<D>(p, pairs_.state[e], kin);
+            pairs_.force[e] = f;
+            const angular<D> ta = dimension<D>::torque(ra, (-f.force).eval());
+            const angular<D> tb = dimension<D>::torque(rb, f.force);
+            if (pairs_.cross[e]) {
+              pairs_.torque_b[e] = tb;
+            } else {
+              ps.f[b] += f.force;
+              ps.torque[b] += tb;
+            }
+            ps.f[a] += -f.force;
+            ps.torque[a] += ta;
+          }
+        }
+      }
+    // The shares of pairs across chunks, in candidate order; a candidate out of contact adds
+    // nothing (not even a zero), so the sum does not depend on which candidates exist.
+    BPCM_PARALLEL_FOR(np)
+    for (index q = 0; q < np; ++q) {
+      const auto end = pairs_.offset[static_cast<std::size_t>(q) + 1];
+      for (index k = pairs_.offset[static_cast<std::size_t>(q)]; k < end; ++k) {
+        const auto e = static_cast<std::size_t>(pairs_.entries[static_cast<std::size_t>(k)]);
+        if (!active[e]) continue;
+        ps.f[q] += pairs_.force[e].force;
+        ps.torque[q] += pairs_.torque_b[e];
+      }
+    }
+    x_step_.assign(ps.x.begin(), ps.x.end());
+    r_step_.assign(ps.r.begin(), ps.r.end());
+  }
+
+  /// Particle–block contacts: kinematics and law for every contact (threads), then their forces
+  /// and torques added after the pairs, and the reactions on the block nodes (one pass in
+  /// contact order, so every sum has a fixed order).
+  template <class Damp, class Screen>
+  void block_forces(particle_scene<D> s, double dt, const Damp& damp, const Screen& screen) {
+    const auto nc = static_cast<std::ptrdiff_t>(block_contacts_.size());
+    block_force_.resize(block_contacts_.size());
+    BPCM_PARALLEL_FOR(nc)
+    for (std::ptrdiff_t i = 0; i < nc; ++i) {
+      const active_contact<D>& c = block_contacts_[static_cast<std::size_t>(i)];
+      state& st = block_history_.state(static_cast<index>(i));
+      if constexpr (Screen::active) screen.block(c.key.a, c.facet, c.overlap, st);
+      const params& p = params_of(s, c);
+      contact_kinematics<D> k = kinematics(s, c, dt);
+      if constexpr (contact_damping_policy<Damp>)
+        k.normal_dashpot =
+            damp.normal_dashpot(Law::template stiffness<D>(p, k).normal, k.reduced_mass, dt);
+      block_force_[static_cast<std::size_t>(i)] = Law::template force<D>(p, st, k);
+    }
+    particle_store<D>& ps = s.particles;
+    for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
+      const active_contact<D>& c = block_contacts_[i];
+      const vec<D>& f = block_force_[i].force;
+      const index q = c.key.a;
+      ps.f[q] += f;
+      ps.torque[q] += dimension<D>::torque(c.point - ps.x[q], f);
+      for (int j = 0; j < c.node_count; ++j) s.nodes.f[c.nodes[j]] -= c.weights[j] * f;
+    }
+  }
+
+  /// Collects the contacts of the last step (pairs, bonds waiting for the next rebuild, blocks)
+  /// in key order for contacts(), contact_forces() and history().
+  void refresh_view() const {
+    if (view_version_ == version_) return;
+    view_version_ = version_;
+    struct entry {
+      contact_key key;
+      int source;  // 0: pair candidate, 1: block contact, 2: waiting bond
+      std::size_t i;
+    };
+    std::vector<entry> all;
+    for (std::size_t e = 0; e < pairs_.active.size() && e < pairs_.size(); ++e)
+      if (pairs_.active[e])
+        all.push_back({{pairs_.a[e], pairs_.b[e], contact_kind::particle_particle}, 0, e});
+    for (std::size_t i = 0; i < block_contacts_.size(); ++i)
+      all.push_back({block_contacts_[i].key, 1, i});
+    const auto pair_end =
+        all.begin() + static_cast<std::ptrdiff_t>(std::count_if(
+                          all.begin(), all.end(), [](const entry& x) { return x.source == 0; }));
+    std::vector<entry> waiting;
+    for (std::size_t h = 0; h < waiting_.keys().size(); ++h) {
+      const contact_key& k = waiting_.keys()[h];
+      const auto it = std::lower_bound(
+          all.begin(), pair_end, k, [](const entry& x, const contact_key& y) { return x.key < y; });
+      if (it == pair_end || it->key != k) waiting.push_back({k, 2, h});
+    }
+    all.insert(all.end(), waiting.begin(), waiting.end());
+    std::sort(all.begin(), all.end(), [](const entry& x, const entry& y) { return x.key < y.key; });
+    view_contacts_.clear();
+    view_forces_.clear();
+    std::vector<contact_key> keys;
+    for (const entry& x : all) keys.push_back(x.key);
+    view_history_.clear();
+    view_history_.merge(keys);
+    for (std::size_t j = 0; j < all.size(); ++j) {
+      const entry& x = all[j];
+      state& st = view_history_.state(static_cast<index>(j));
+      if (x.source == 0) {
+        const std::size_t e = x.i;
+        pair_geometry g;
+        pair_contact(x_step_.data(), r_step_.data(), e, true, g);
+        active_contact<D> c{x.key, g.normal, g.point, g.overlap};
+        c.shift = image_.shift[pairs_.image[e]];
+        view_contacts_.push_back(c);
+        view_forces_.push_back(pairs_.force[e]);
+        st = pairs_.state[e];
+      } else if (x.source == 1) {
+        view_contacts_.push_back(block_contacts_[x.i]);
+        view_forces_.push_back(x.i < block_force_.size() ? block_force_[x.i] : contact_force<D>{});
+        st = block_history_.state(static_cast<index>(x.i));
+      } else {
+        st = waiting_.state(static_cast<index>(x.i));
+      }
+    }
+  }
+
+  bool detected_ = false;
+  long version_ = 0;
+  long long rebuilds_ = 0;
+  contact_table<params> table_;
+  std::vector<aabb<D>> boxes_;
+  candidate_pairs<D> candidates_;
+  std::vector<particle_block_contact<D>> block_hits_;
+  periodic_images<D> images_;
+  periodic_image_table<D> image_;
+  std::vector<periodic_pair<D>> pair_candidates_;
+  pair_contact_list<D, state> pairs_, spare_;
+  std::vector<active_contact<D>> block_contacts_;
+  std::vector<contact_force<D>> block_force_;
+  std::vector<contact_key> block_keys_;
+  contact_history<state> block_history_;
+  contact_history<state> waiting_;  // bonds and restored pair states, until the next rebuild
+  std::vector<vec<D>> x_step_;      // positions of the last contact evaluation (for the views)
+  std::vector<double> r_step_;      // and their radii
+  using packed_ball = Eigen::Matrix<double, D + 1, 1>;
+  std::vector<packed_ball> centre_radius_;  // x and r of every particle, packed (pair_forces)
+  mutable long view_version_ = -1;
+  mutable std::vector<active_contact<D>> view_contacts_;
+  mutable std::vector<contact_force<D>> view_forces_;
+  mutable contact_history<state> view_history_;
+};
+
+}  // namespace bpcm
