@@ -297,9 +297,9 @@ struct checkpoint_access {
     w.put(m.topology_changed_), w.put(table.materials()), w.put(table.entries()),
         w.put(table.entries_set());
     w.put(m.body_material_), w.put(m.cell_body_), w.put(m.live_incidence_);
-    w.put(m.facets_), w.put(m.facet_local_), w.put(m.springs_);
+    w.put(m.facets_), w.put(m.facet_local_), w.put(m.semi_springs_.springs);
     save_history(m.phase_.history(), w);
-    save_history(m.block_history_, w);
+    save_history(m.semi_springs_.history, w);
     w.put(m.pending_stress_);
   }
 
@@ -501,8 +501,8 @@ struct checkpoint_access {
     m.live_incidence_ = std::move(live_incidence);
     m.facets_ = std::move(facets);
     m.facet_local_ = std::move(facet_local);
-    m.springs_ = std::move(springs);
-    m.block_history_ = std::move(block_history);
+    m.semi_springs_.springs = std::move(springs);
+    m.semi_springs_.history = std::move(block_history);
     m.pending_stress_ = std::move(pending);
     m.restored(particle_history);
     if (extras) {

@@ -46,6 +46,7 @@
 #include "bpcm/core/concepts.hpp"
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/mesh.hpp"
+#include "bpcm/couple/particle_block_force.hpp"
 #include "bpcm/detect/candidates.hpp"
 #include "bpcm/detect/particle_block.hpp"
 #include "bpcm/detect/particle_pair.hpp"
@@ -58,6 +59,7 @@
 #include "bpcm/solve/contact_history.hpp"
 #include "bpcm/solve/damping.hpp"
 #include "bpcm/solve/pair_contact_list.hpp"
+#include "bpcm/solve/pair_kernel.hpp"
 #include "bpcm/solve/parallel.hpp"
 #include "bpcm/solve/particle_integrator.hpp"
 #include "bpcm/solve/spatial_sort.hpp"
@@ -88,15 +90,6 @@ struct particle_scene {
   node_store<D>& nodes;
   std::span<const facet<D>> facets;
   std::span<const int> cell_material;
-};
-
-/// The Screen of forces() that does nothing (dem_system).
-struct no_contact_screen {
-  static constexpr bool active = false;
-  template <class State>
-  void pair(index, index, double, State&) const {}
-  template <class State>
-  void block(index, index, double, State&) const {}
 };
 
 template <int D, class Law, class BroadPhase>
@@ -178,7 +171,7 @@ class particle_phase {
     for (std::size_t e = 0; e < pairs_.size(); ++e) {
       bool held = false;
       if constexpr (bonding) held = Law::template intact<D>(pairs_.state[e]);
-      pair_geometry g;
+      pair_geometry<D> g;
       if (pair_contact(s.particles.x.data(), s.particles.r.data(), e, held, g)) {
         pairs_.active[e] = 1;
         if constexpr (Screen::active)
@@ -384,7 +377,7 @@ class particle_phase {
     std::sort(all.begin(), all.end(), [](const entry& x, const entry& y) { return x.key < y.key; });
     for (const entry& x : all) {
       if (x.pair) {
-        pair_geometry g;
+        pair_geometry<D> g;
         pair_contact(s.particles.x.data(), s.particles.r.data(), x.i, true, g);
         active_contact<D> c{x.key, g.normal, g.point, g.overlap};
         c.shift = image_.shift[pairs_.image[x.i]];
@@ -479,47 +472,12 @@ class particle_phase {
     return ma * mb / (ma + mb);
   }
 
-  /// The geometry of a particle pair in contact (particle_particle of
-  /// geometry/narrow_phase.hpp, with the same arithmetic).
-  struct pair_geometry {
-    vec<D> normal;  ///< a → b
-    vec<D> point;
-    double overlap;
-  };
-
-  /// Narrow phase of candidate e at positions `x`: false when the two are farther apart than
-  /// the contact reach, unless `held` (an intact bond holds them at any distance).
   bool pair_contact(const vec<D>* x, const double* r, std::size_t e, bool held,
-                    pair_geometry& g) const {
-    const index a = pairs_.a[e], b = pairs_.b[e];
-    const vec<D> xa = x[a];
-    const vec<D> d = (x[b] + image_.shift[pairs_.image[e]]) - xa;
-    const double dist2 = d.squaredNorm();
-    const double ra = r[a], rb = r[b];
-    const double reach = ra + rb + contact_tolerance;
-    if (!held && dist2 > reach * reach) return false;
-    const double dist = std::sqrt(dist2);
-    if (!held && !(dist <= reach)) return false;
-    if (!(dist > 0.0)) coincident(x, a, b);
-    g.normal = d * (1.0 / dist);  // one division instead of D
-    const double gap = dist - ra - rb;
-    g.point = xa + (ra + 0.5 * gap) * g.normal;
-    g.overlap = -gap;
-    return true;
+                    pair_geometry<D>& g) const {
+    return pair_kernel_detail::pair_contact(pairs_, image_, x, r, e, held, contact_tolerance, g);
   }
 
-  [[noreturn, gnu::noinline, gnu::cold]] static void coincident(const vec<D>* x, index a, index b) {
-    fail("particles ", a, " and ", b, " have coincident centres at (", x[a].transpose(), ")");
-  }
-
-  /// A candidate that left contact: its state restarts fresh (a vanished contact's state is
-  /// dropped), its force and torque slots read zero.
-  void leave_contact(std::size_t e) {
-    pairs_.active[e] = 0;
-    pairs_.state[e] = state{};
-    pairs_.force[e] = contact_force<D>{};
-    pairs_.torque_b[e] = dimension<D>::zero_angular();
-  }
+  void leave_contact(std::size_t e) { pair_kernel_detail::leave_contact(pairs_, e); }
 
   /// Broad phase (with periodic images); pairs of two frozen particles are dropped.
   void find_candidates(particle_scene<D> s) {
@@ -665,237 +623,14 @@ class particle_phase {
       block_history_.merge(block_keys_);
   }
 
-  /// Candidates are processed in blocks: a branch-free pass marks the ones in contact and
-  /// lists them, then the force pass runs over that list only (no unpredictable in/out branch
-  /// per candidate), while the block's data are still in cache.
-  static constexpr std::size_t pair_block = 128;
-  /// Laws with a batched form (law/contact_batch.hpp) run the force pass in SIMD lanes; bonds
-  /// (which hold pairs beyond contact) and screened contacts take the scalar path.
-  template <class Screen>
-  static constexpr bool batched = batch_contact_law<Law, D> && !bonding && !Screen::active;
-
-  /// The force kernel over all candidates, chunk by chunk: every thread adds the forces of its
-  /// chunks' pairs to the particles of those chunks as it finds them, then every particle
-  /// gathers the pairs that reached it across a chunk boundary. Flattened: the law and the
-  /// vector algebra inline into one loop body.
+  /// The pair kernel (solve/pair_kernel.hpp) with the phase's list, table and images.
   template <class Damp, class Screen>
-  [[gnu::flatten]] void pair_forces(particle_scene<D> s, const vec<D>& gravity, double dt,
-                                    const Damp& damp, const Screen& screen) {
-    particle_store<D>& ps = s.particles;
-    const index np = ps.size();
-    [[maybe_unused]] const std::size_t ne = pairs_.size();  // without OpenMP: unused
-    const double tol = contact_tolerance;
-    const vec<D>* x = ps.x.data();
-    const double* r = ps.r.data();
-    const index* pa = pairs_.a.data();
-    const index* pb = pairs_.b.data();
-    const std::uint8_t* image = pairs_.image.data();
-    std::uint8_t* active = pairs_.active.data();
-    // One material with its parameters set: no table look-up per contact.
-    const params* only = table_.only_material();
-    if (only && !std::all_of(ps.material.begin(), ps.material.end(), [](int m) { return m == 0; }))
-      only = nullptr;
-    BPCM_PARALLEL_FOR(np)
-    for (index q = 0; q < np; ++q) {
-      ps.f[q] = ps.fixed[q] ? vec<D>::Zero() : (ps.m[q] * gravity).eval();
-      ps.torque[q] = dimension<D>::zero_angular();
-    }
-    // The batched pass reads centre and radius of both particles of every candidate: one
-    // packed record per particle (one cache line instead of two), copied once per step.
-    if constexpr (batched<Screen>) {
-      centre_radius_.resize(static_cast<std::size_t>(np));
-      BPCM_PARALLEL_FOR(np)
-      for (index q = 0; q < np; ++q) {
-        centre_radius_[static_cast<std::size_t>(q)].template head<D>() = x[q];
-        centre_radius_[static_cast<std::size_t>(q)][D] = r[q];
-      }
-    }
-    const packed_ball* cr = centre_radius_.data();
-    const auto chunks = static_cast<std::ptrdiff_t>(pairs_.chunk_begin.size()) - 1;
-    BPCM_PARALLEL_FOR_DYNAMIC(static_cast<std::ptrdiff_t>(ne))
-    for (std::ptrdiff_t c = 0; c < chunks; ++c)
-      for (std::size_t lo = pairs_.chunk_begin[static_cast<std::size_t>(c)],
-                       end = pairs_.chunk_begin[static_cast<std::size_t>(c) + 1];
-           lo < end; lo += pair_block) {
-        const std::size_t hi = std::min(end, lo + pair_block);
-        std::array<std::uint32_t, pair_block> hit;
-        std::size_t hits = 0;
-        if constexpr (batched<Screen>) {
-          pair_batch<D, pair_block> batch;
-          typename Law::template lanes<D, pair_block> law;
-          // In contact or not, for the whole block first: no store depends on an earlier
-          // candidate's outcome, so the loads of successive candidates overlap. Then the hits
-          // are listed (a chain of cheap additions only).
-          std::array<std::uint8_t, pair_block> touch;
-          for (std::size_t e = lo; e < hi; ++e) {
-            const index a = pa[e], b = pb[e];
-            const vec<D> d =
-                (cr[b].template head<D>() + image_.shift[image[e]]) - cr[a].template head<D>();
-            const double reach = cr[a][D] + cr[b][D] + tol;
-            touch[e - lo] = d.squaredNorm() <= reach * reach;
-          }
-          for (std::size_t e = lo; e < hi; ++e) {
-            const std::uint8_t t = touch[e - lo];
-            hit[hits] = static_cast<std::uint32_t>(e);
-            hits += t;
-            if (active[e] && !t) leave_contact(e);  // rare: a contact opened
-            active[e] = t;
-          }
-          batch.size = hits;
-          batch.dt = dt;
-          for (std::size_t j = 0; j < hits; ++j) {
-            const std::size_t e = hit[j];
-            const index a = pa[e], b = pb[e];
-            const params& p = only ? *only : contact_params(ps.material[a], ps.material[b]);
-            const vec<D> d =
-                (cr[b].template head<D>() + image_.shift[image[e]]) - cr[a].template head<D>();
-            if (!(d.squaredNorm() > 0.0)) coincident(x, a, b);
-            for (int k = 0; k < D; ++k) {
-              batch.d[k][j] = d[k];
-              batch.dv[k][j] = ps.v[b][k] - ps.v[a][k];
-            }
-            if constexpr (D == 2) {
-              batch.wa[0][j] = ps.w[a];
-              batch.wb[0][j] = ps.w[b];
-            } else {
-              for (int k = 0; k < 3; ++k) {
-                batch.wa[k][j] = ps.w[a][k];
-                batch.wb[k][j] = ps.w[b][k];
-              }
-            }
-            batch.ra[j] = cr[a][D];
-            batch.rb[j] = cr[b][D];
-            batch.mass[j] = pairs_.reduced_mass[e];
-            batch.cn[j] = 0.0;
-            if constexpr (contact_damping_policy<Damp>) {
-              contact_kinematics<D> kin;
-              kin.radius_1 = r[a];
-              kin.radius_2 = r[b];
-              kin.reduced_mass = batch.mass[j];
-              batch.cn[j] =
-                  damp.normal_dashpot(Law::template stiffness<D>(p, kin).normal, batch.mass[j], dt);
-            }
-            Law::template load<D>(law, j, p, pairs_.state[e]);
-          }
-          evaluate_pair_batch<Law>(batch, law);
-          // Candidates are sorted by a: the force and torque on a are summed in registers
-          // over its run of pairs (nothing else touches a meanwhile, so the sum and its order
-          // are those of adding them one by one to the store).
-          index run = no_index;
-          vec<D> fa = vec<D>::Zero();
-          angular<D> ta_sum = dimension<D>::zero_angular();
-          for (std::size_t j = 0; j < hits; ++j) {
-            const std::size_t e = hit[j];
-            const index a = pa[e], b = pb[e];
-            if (a != run) {
-              if (run != no_index) {
-                ps.f[run] = fa;
-                ps.torque[run] = ta_sum;
-              }
-              run = a;
-              fa = ps.f[a];
-              ta_sum = ps.torque[a];
-            }
-            // The force is taken from the lanes, not read back from the record just written
-            // (a load from the upper half of a wide store stalls its forwarding).
-            vec<D> force;
-            for (int k = 0; k < D; ++k) force[k] = batch.force[k][j];
-            contact_force<D>& f = pairs_.force[e];
-            Law::template store<D>(law, j, pairs_.state[e], f);
-            f.force = force;
-            f.normal = batch.normal_force[j];
-            angular<D> ta, tb;
-            if constexpr (D == 2) {
-              ta = batch.torque_a[0][j];
-              tb = batch.torque_b[0][j];
-            } else {
-              for (int k = 0; k < 3; ++k) {
-                ta[k] = batch.torque_a[k][j];
-                tb[k] = batch.torque_b[k][j];
-              }
-            }
-            if (pairs_.cross[e]) {
-              pairs_.torque_b[e] = tb;
-            } else {
-              ps.f[b] += force;
-              ps.torque[b] += tb;
-            }
-            fa += -force;
-            ta_sum += ta;
-          }
-          if (run != no_index) {
-            ps.f[run] = fa;
-            ps.torque[run] = ta_sum;
-          }
-        } else {
-          for (std::size_t e = lo; e < hi; ++e) {
-            const index a = pa[e], b = pb[e];
-            const vec<D> d = (x[b] + image_.shift[image[e]]) - x[a];
-            const double reach = r[a] + r[b] + tol;
-            bool touch = d.squaredNorm() <= reach * reach;
-            if constexpr (bonding) touch = touch || Law::template intact<D>(pairs_.state[e]);
-            hit[hits] = static_cast<std::uint32_t>(e);
-            hits += touch;
-            if (active[e] && !touch) leave_contact(e);  // rare: a contact opened
-            active[e] = touch;
-          }
-          for (std::size_t j = 0; j < hits; ++j) {
-            const std::size_t e = hit[j];
-            bool held = false;
-            if constexpr (bonding) held = Law::template intact<D>(pairs_.state[e]);
-            pair_geometry g;
-            if (!pair_contact(x, r, e, held, g)) {  // only at the rounding edge of the first test
-              leave_contact(e);
-              continue;
-            }
-            const index a = pa[e], b = pb[e];
-            if constexpr (Screen::active) screen.pair(a, b, g.overlap, pairs_.state[e]);
-            const params& p = only ? *only : contact_params(ps.material[a], ps.material[b]);
-            const vec<D> ra = g.point - x[a];
-            const vec<D> rb = g.point - (x[b] + image_.shift[image[e]]);
-            contact_kinematics<D> kin;
-            kin.kind = contact_kind::particle_particle;
-            kin.normal = g.normal;
-            kin.overlap = g.overlap;
-            kin.dt = dt;
-            const vec<D> va = ps.v[a] + dimension<D>::spin_velocity(ps.w[a], ra);
-            const vec<D> vb = ps.v[b] + dimension<D>::spin_velocity(ps.w[b], rb);
-            kin.du = (vb - va) * dt;
-            kin.radius_1 = r[a];
-            kin.radius_2 = r[b];
-            kin.reduced_mass = pairs_.reduced_mass[e];
-            if constexpr (contact_damping_policy<Damp>)
-              kin.normal_dashpot = damp.normal_dashpot(Law::template stiffness<D>(p, kin).normal,
-                                                       kin.reduced_mass, dt);
-            const contact_force<D> f = Law::template force<D>(p, pairs_.state[e], kin);
-            pairs_.force[e] = f;
-            const angular<D> ta = dimension<D>::torque(ra, (-f.force).eval());
-            const angular<D> tb = dimension<D>::torque(rb, f.force);
-            if (pairs_.cross[e]) {
-              pairs_.torque_b[e] = tb;
-            } else {
-              ps.f[b] += f.force;
-              ps.torque[b] += tb;
-            }
-            ps.f[a] += -f.force;
-            ps.torque[a] += ta;
-          }
-        }
-      }
-    // The shares of pairs across chunks, in candidate order; a candidate out of contact adds
-    // nothing (not even a zero), so the sum does not depend on which candidates exist.
-    BPCM_PARALLEL_FOR(np)
-    for (index q = 0; q < np; ++q) {
-      const auto end = pairs_.offset[static_cast<std::size_t>(q) + 1];
-      for (index k = pairs_.offset[static_cast<std::size_t>(q)]; k < end; ++k) {
-        const auto e = static_cast<std::size_t>(pairs_.entries[static_cast<std::size_t>(k)]);
-        if (!active[e]) continue;
-        ps.f[q] += pairs_.force[e].force;
-        ps.torque[q] += pairs_.torque_b[e];
-      }
-    }
-    x_step_.assign(ps.x.begin(), ps.x.end());
-    r_step_.assign(ps.r.begin(), ps.r.end());
+  void pair_forces(particle_scene<D> s, const vec<D>& gravity, double dt, const Damp& damp,
+                   const Screen& screen) {
+    pair_kernel<Law>(pairs_, s.particles, table_, image_, gravity, dt, contact_tolerance, damp,
+                     screen, kernel_scratch_);
+    x_step_.assign(s.particles.x.begin(), s.particles.x.end());
+    r_step_.assign(s.particles.r.begin(), s.particles.r.end());
   }
 
   /// Particle–block contacts: kinematics and law for every contact (threads), then their forces
@@ -920,11 +655,8 @@ class particle_phase {
     particle_store<D>& ps = s.particles;
     for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
       const active_contact<D>& c = block_contacts_[i];
-      const vec<D>& f = block_force_[i].force;
-      const index q = c.key.a;
-      ps.f[q] += f;
-      ps.torque[q] += dimension<D>::torque(c.point - ps.x[q], f);
-      for (int j = 0; j < c.node_count; ++j) s.nodes.f[c.nodes[j]] -= c.weights[j] * f;
+      apply_particle_block_force<D>(ps, c.key.a, s.nodes, c.nodes, c.weights, c.node_count, c.point,
+                                    block_force_[i].force);
     }
   }
 
@@ -967,7 +699,7 @@ class particle_phase {
       state& st = view_history_.state(static_cast<index>(j));
       if (x.source == 0) {
         const std::size_t e = x.i;
-        pair_geometry g;
+        pair_geometry<D> g;
         pair_contact(x_step_.data(), r_step_.data(), e, true, g);
         active_contact<D> c{x.key, g.normal, g.point, g.overlap};
         c.shift = image_.shift[pairs_.image[e]];
@@ -1002,8 +734,7 @@ class particle_phase {
   contact_history<state> waiting_;  // bonds and restored pair states, until the next rebuild
   std::vector<vec<D>> x_step_;      // positions of the last contact evaluation (for the views)
   std::vector<double> r_step_;      // and their radii
-  using packed_ball = Eigen::Matrix<double, D + 1, 1>;
-  std::vector<packed_ball> centre_radius_;  // x and r of every particle, packed (pair_forces)
+  pair_kernel_scratch<D> kernel_scratch_;
   mutable long view_version_ = -1;
   mutable std::vector<active_contact<D>> view_contacts_;
   mutable std::vector<contact_force<D>> view_forces_;

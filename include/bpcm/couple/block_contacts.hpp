@@ -1,0 +1,334 @@
+#pragma once
+/// \file
+/// The block–block contacts of the coupled model: CDEM semi-springs (and semi-edges in 3D)
+/// between the free facets of different bodies, or across faces opened by deleted elements
+/// (couple/semi_spring.hpp for the geometry, docs/theory.md §5). One object holds the springs of
+/// the current facets, the contacts of the last detection with their keyed history, the bonded
+/// body pairs waiting for their first contacts, and the semi-spring broad phase with its Verlet
+/// skin; the model owns the nodes, facets and materials and passes them in as a `block_scene`.
+///
+/// A step: detect() finds the contacts at x^n (candidates through the skin, then the geometry),
+/// keys them (mother facet and spring, son facet), merges the history, bonds the first contacts
+/// of bonded body pairs and starts stale ones unloaded (couple/unloaded_start.hpp); forces()
+/// evaluates the law for every contact on threads, one slot each, and adds the forces to the
+/// mother and son nodes in contact order, so that every node's sum has a fixed order.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "bpcm/block/node_store.hpp"
+#include "bpcm/core/concepts.hpp"
+#include "bpcm/core/error.hpp"
+#include "bpcm/core/mesh.hpp"
+#include "bpcm/couple/semi_spring.hpp"
+#include "bpcm/couple/unloaded_start.hpp"
+#include "bpcm/detect/candidates.hpp"
+#include "bpcm/detect/verlet.hpp"
+#include "bpcm/law/contact_kinematics.hpp"
+#include "bpcm/law/contact_table.hpp"
+#include "bpcm/solve/contact_history.hpp"
+#include "bpcm/solve/parallel.hpp"
+
+namespace bpcm {
+
+/// What the block–block contacts act on: the block nodes (positions, half-step velocities,
+/// masses; the contact forces are added to theirs), the free facets, for every facet the local
+/// node of its cell that it leaves out, the cells, the body of every cell and the contact
+/// material of every body.
+template <int D>
+struct block_scene {
+  node_store<D>& nodes;
+  const std::vector<facet<D>>& facets;
+  const std::vector<int>& facet_local;
+  const std::vector<std::array<index, D + 1>>& cells;
+  const std::vector<int>& cell_body;
+  const std::vector<int>& body_material;
+};
+
+template <int D, class Law, class BroadPhase>
+requires contact_law<Law, D> && broad_phase<BroadPhase, D>
+class block_contact_set {
+ public:
+  using params = typename Law::params;
+  using state = typename Law::template state<D>;
+
+  double contact_tolerance = 0.0;  ///< paper Eq. 2
+  double indent = 0.05;            ///< η: semi-springs sit at v + η(c − v)
+  double penalty = 1.0;            ///< κ in k_n = κ E/h
+  double skin_width = 0.0;         ///< Verlet skin of the semi-spring broad phase (0: none)
+
+  // The state a checkpoint saves: the springs of the current facets and the contact history.
+  std::vector<semi_spring<D>> springs;
+  contact_history<state> history;
+
+  /// The springs of a new facet list (after a replacement); the candidates are found again.
+  void make_springs(const std::vector<vec<D>>& x, const std::vector<facet<D>>& facets) {
+    springs = make_semi_springs<D>(x, facets, indent);
+    skin_.invalidate();
+  }
+
+  /// The next detection makes the new contacts between bodies a and b bonded (a cemented joint).
+  void bond_bodies(index a, index b) { bonded_bodies_.push_back({std::min(a, b), std::max(a, b)}); }
+
+  const std::vector<block_contact<D>>& contacts() const { return contacts_; }
+  /// Broad-phase runs of the semi-springs so far.
+  long long broad_phase_runs() const { return rebuilds_; }
+
+  /// The contacts at the current positions, keyed, with their history.
+  void detect(block_scene<D> s, const contact_table<params>& table) {
+    contacts_.clear();
+    if (s.facets.empty()) return;
+    check_cached_facets(s.facets);
+    // Semi-spring points as spheres in a broad phase. Their radius is half the facet size: it
+    // only widens the candidate set (the geometry below decides), and it keeps a cell-mapping
+    // grid at the scale of the facets.
+    spring_x_.resize(springs.size());
+    spring_r_.resize(springs.size());
+    for (std::size_t i = 0; i < springs.size(); ++i) {
+      const facet<D>& f = s.facets[springs[i].facet];
+      spring_x_[i] = facet_point<D>(s.nodes.x, f, springs[i].weights);
+      spring_r_[i] = 0.5 * std::pow(springs[i].area * D, 1.0 / std::max(D - 1, 1));
+    }
+    facet_boxes<D>(s.nodes.x, s.facets, boxes_);
+    find_candidates(s, std::max(contact_tolerance, 0.0));
+    const double inf = std::numeric_limits<double>::infinity();
+    semi_spring_contacts<D>(s.nodes.x, s.facets, s.cell_body, springs, candidates_.particle_facet,
+                            contact_tolerance, inf, contacts_);
+    if constexpr (D == 3) {
+      facet_pairs_.clear();
+      for (const auto& [sp, f] : candidates_.particle_facet)
+        facet_pairs_.emplace_back(springs[sp].facet, f);
+      std::sort(facet_pairs_.begin(), facet_pairs_.end());
+      facet_pairs_.erase(std::unique(facet_pairs_.begin(), facet_pairs_.end()), facet_pairs_.end());
+      semi_edge_contacts(s.nodes.x, s.facets, s.cell_body, facet_pairs_, indent, contact_tolerance,
+                         inf, contacts_);
+    }
+    // Drop contacts deeper than half the son cell's height (a spring that crossed to the far
+    // side of a thin son body) and key the rest: (mother facet · D + spring, son facet) for a
+    // semi-spring, (mother facet, son facet) for a semi-edge, facets by (cell, local side).
+    keys_.clear();
+    order_.clear();
+    for (std::size_t i = 0; i < contacts_.size(); ++i) {
+      const auto& c = contacts_[i];
+      if (-c.hit.gap > 0.5 * son_altitude(s, static_cast<std::size_t>(c.son_facet))) continue;
+      const index mother = facet_id(s, static_cast<std::size_t>(c.mother_facet));
+      const index son = facet_id(s, static_cast<std::size_t>(c.son_facet));
+      if (c.spring != no_index)
+        order_.push_back(
+            {{mother * D + (c.spring - c.mother_facet * D), son, contact_kind::block_block}, i});
+      else
+        order_.push_back({{mother, son, contact_kind::block_edge}, i});
+    }
+    std::sort(order_.begin(), order_.end());
+    // Several semi-edges of one facet pair share a key: keep the deepest.
+    sorted_.clear();
+    for (const auto& [key, i] : order_) {
+      if (!keys_.empty() && keys_.back() == key) {
+        if (contacts_[i].hit.gap < sorted_.back().hit.gap) sorted_.back() = contacts_[i];
+        continue;
+      }
+      keys_.push_back(key);
+      sorted_.push_back(contacts_[i]);
+    }
+    contacts_.swap(sorted_);
+    history.merge(keys_);
+    if constexpr (bonding_contact_law<Law, D>) bond_first_contacts(s, table);
+    for (std::size_t i = 0; i < contacts_.size(); ++i)
+      if (-contacts_[i].hit.gap > stale_overlap * mother_size(s, contacts_[i]))
+        start_unloaded<Law, D>(history.state(static_cast<index>(i)));
+  }
+
+  /// Every contact's force through the law (threads, one slot each), then added to the nodes of
+  /// the mother (+) and the son (−) in contact order.
+  template <class Damp>
+  void forces(block_scene<D> s, const contact_table<params>& table, double dt, const Damp& damp) {
+    const auto nc = static_cast<std::ptrdiff_t>(contacts_.size());
+    force_.resize(contacts_.size());
+    BPCM_PARALLEL_FOR(nc)
+    for (std::ptrdiff_t i = 0; i < nc; ++i) {
+      const block_contact<D>& c = contacts_[static_cast<std::size_t>(i)];
+      const params& p = params_of(s, table, c);
+      contact_kinematics<D> k = kinematics(s, c, dt);
+      if constexpr (contact_damping_policy<Damp>)
+        k.normal_dashpot =
+            damp.normal_dashpot(Law::template stiffness<D>(p, k).normal, k.reduced_mass, dt);
+      force_[static_cast<std::size_t>(i)] =
+          Law::template force<D>(p, history.state(static_cast<index>(i)), k).force;
+    }
+    for (std::size_t i = 0; i < contacts_.size(); ++i) {
+      const block_contact<D>& c = contacts_[i];
+      const facet<D>& mother = s.facets[c.mother_facet];
+      const facet<D>& son = s.facets[c.son_facet];
+      for (int j = 0; j < D; ++j) {
+        s.nodes.f[mother.nodes[j]] += c.hit.mother_weights[j] * force_[i];
+        s.nodes.f[son.nodes[j]] -= c.hit.target_weights[j] * force_[i];
+      }
+    }
+  }
+
+  /// Adds Σ 2 w (k_n + k_t) / m of every contact to the free nodes it joins (the Gershgorin
+  /// bound of solve/time_step.hpp on the nodes).
+  void add_springs(block_scene<D> s, const contact_table<params>& table,
+                   std::span<double> node_lambda) const {
+    const auto add = [&](index n, double w, double k) {
+      if (s.nodes.m[n] > 0.0 && !s.nodes.fully_fixed(n))
+        node_lambda[static_cast<std::size_t>(n)] += 2.0 * w * k / s.nodes.m[n];
+    };
+    for (const block_contact<D>& c : contacts_) {
+      const contact_stiffness st =
+          Law::template stiffness<D>(params_of(s, table, c), kinematics(s, c, 0.0));
+      const double k = st.normal + st.tangential;
+      for (int j = 0; j < D; ++j) {
+        add(s.facets[c.mother_facet].nodes[j], c.hit.mother_weights[j], k);
+        add(s.facets[c.son_facet].nodes[j], c.hit.target_weights[j], k);
+      }
+    }
+  }
+
+  /// Kinematics of a contact: body 1 is the son (target) facet, body 2 the mother's semi-spring
+  /// or semi-edge; the spring has the tributary area A_s and the length h/κ, with h the mother
+  /// facet's size (its length in 2D, the square root of its area in 3D).
+  contact_kinematics<D> kinematics(block_scene<D> s, const block_contact<D>& c, double dt) const {
+    const facet<D>& mother = s.facets[c.mother_facet];
+    const facet<D>& son = s.facets[c.son_facet];
+    vec<D> vm = vec<D>::Zero(), vs = vec<D>::Zero();
+    double mm = 0.0, ms = 0.0;
+    for (int j = 0; j < D; ++j) {
+      vm += c.hit.mother_weights[j] * s.nodes.v[mother.nodes[j]];
+      vs += c.hit.target_weights[j] * s.nodes.v[son.nodes[j]];
+      mm += c.hit.mother_weights[j] * s.nodes.m[mother.nodes[j]];
+      ms += c.hit.target_weights[j] * s.nodes.m[son.nodes[j]];
+    }
+    contact_kinematics<D> k;
+    k.kind = contact_kind::block_block;
+    k.normal = c.hit.normal;
+    k.overlap = -c.hit.gap;
+    k.du = (vm - vs) * dt;
+    k.dt = dt;
+    k.area = c.area;
+    k.spring_length = mother_size(s, c) / penalty;
+    k.reduced_mass = (mm > 0.0 && ms > 0.0) ? mm * ms / (mm + ms) : std::max(mm, ms);
+    return k;
+  }
+
+  const params& params_of(block_scene<D> s, const contact_table<params>& table,
+                          const block_contact<D>& c) const {
+    return table.at(s.body_material[static_cast<std::size_t>(body_of(s, c.mother_facet))],
+                    s.body_material[static_cast<std::size_t>(body_of(s, c.son_facet))]);
+  }
+
+ private:
+  static int body_of(block_scene<D> s, index facet) {
+    return s.cell_body[static_cast<std::size_t>(s.facets[facet].cell)];
+  }
+
+  /// The mother facet's size h: its length in 2D, the square root of its area in 3D.
+  static double mother_size(block_scene<D> s, const block_contact<D>& c) {
+    const double m = facet_measure<D>(s.nodes.x, s.facets[c.mother_facet]);
+    return D == 2 ? m : std::sqrt(m);
+  }
+
+  /// A stable id of facet f: (cell, local facet).
+  static index facet_id(block_scene<D> s, std::size_t f) {
+    return s.facets[f].cell * (D + 1) + static_cast<index>(s.facet_local[f]);
+  }
+
+  /// Height of the son cell over its facet f: the distance from the cell's opposite node to the
+  /// facet plane.
+  static double son_altitude(block_scene<D> s, std::size_t f) {
+    const facet<D>& fc = s.facets[f];
+    const vec<D>& opposite =
+        s.nodes.x[s.cells[static_cast<std::size_t>(fc.cell)][s.facet_local[f]]];
+    return std::abs((opposite - s.nodes.x[fc.nodes[0]]).dot(facet_normal<D>(s.nodes.x, fc)));
+  }
+
+  /// Makes the new contacts between body pairs named by bond_bodies() bonded, once.
+  void bond_first_contacts(block_scene<D> s, const contact_table<params>& table) {
+    if (bonded_bodies_.empty()) return;
+    for (std::size_t i = 0; i < contacts_.size(); ++i) {
+      const block_contact<D>& c = contacts_[i];
+      const index ma = body_of(s, c.mother_facet), sb = body_of(s, c.son_facet);
+      const std::pair<index, index> pair{std::min(ma, sb), std::max(ma, sb)};
+      if (std::find(bonded_bodies_.begin(), bonded_bodies_.end(), pair) == bonded_bodies_.end())
+        continue;
+      state& st = history.state(static_cast<index>(i));
+      if constexpr (requires { bool(st.started); })
+        if (st.started) continue;  // already loaded: bond_bodies() came after it formed
+      st = Law::template bonded_state<D>(params_of(s, table, c));
+    }
+    bonded_bodies_.clear();
+  }
+
+  /// Whether `facets` is the list the cached candidates were found on (a replacement, or a
+  /// checkpoint read into the model, changes it); if not, they are found again.
+  void check_cached_facets(const std::vector<facet<D>>& facets) {
+    const bool same = std::equal(facets.begin(), facets.end(), cached_facets_.begin(),
+                                 cached_facets_.end(), [](const facet<D>& x, const facet<D>& y) {
+                                   return x.cell == y.cell && x.nodes == y.nodes;
+                                 });
+    if (same) return;
+    skin_.invalidate();
+    cached_facets_ = facets;
+  }
+
+  /// The candidates a fresh broad phase gives at `margin`, through the Verlet skin
+  /// (verlet_skin > 0): the cache holds the candidates found with margin + skin where the skin
+  /// last recorded the spring points and block nodes; while none of them has moved more than
+  /// skin/2 every pair that the box test at `margin` passes now is in the cache
+  /// (detect/verlet.hpp), so keeping the cached pairs that pass it gives exactly the broad
+  /// phase's list, in its sorted order. The geometry after it sees the same candidates whatever
+  /// the skin.
+  void find_candidates(block_scene<D> s, double margin) {
+    const double sk = skin_width;
+    require(std::isfinite(sk) && sk >= 0.0, "block contacts: verlet_skin must be >= 0, got ", sk);
+    const span_of<vec<D>> centres(spring_x_);
+    const span_of<double> radii(spring_r_);
+    if (sk == 0.0) {
+      broad_.find(centres, radii, span_of<aabb<D>>(boxes_), margin, candidates_);
+      ++rebuilds_;
+      return;
+    }
+    if (skin_.skin() != sk) skin_ = verlet_skin<D>(sk);
+    if (skin_.needs_rebuild(centres, span_of<vec<D>>(s.nodes.x)) ||
+        !std::equal(radii.begin(), radii.end(), cached_radii_.begin(), cached_radii_.end())) {
+      broad_.find(centres, radii, span_of<aabb<D>>(boxes_), skin_.margin(margin), cached_);
+      skin_.rebuilt(centres, span_of<vec<D>>(s.nodes.x));
+      cached_radii_.assign(radii.begin(), radii.end());
+      ++rebuilds_;
+    }
+    // The box test of the broad-phase contract (detect/candidates.hpp) at the current positions.
+    spring_boxes_.resize(centres.size());
+    for (std::size_t i = 0; i < centres.size(); ++i)
+      spring_boxes_[i] = particle_box<D>(centres[i], radii[i], margin);
+    candidates_.clear();
+    for (const auto& [a, b] : cached_.particle_particle)
+      if (spring_boxes_[a].overlaps(spring_boxes_[b]))
+        candidates_.particle_particle.emplace_back(a, b);
+    for (const auto& [a, f] : cached_.particle_facet)
+      if (spring_boxes_[a].overlaps(boxes_[f])) candidates_.particle_facet.emplace_back(a, f);
+  }
+
+  BroadPhase broad_;
+  // The Verlet skin's cache. It changes no result, so a checkpoint need not hold it: a model
+  // read from one finds the candidates again at its first detection.
+  verlet_skin<D> skin_;
+  candidate_pairs<D> cached_, candidates_;
+  std::vector<double> cached_radii_;
+  std::vector<facet<D>> cached_facets_;
+  long long rebuilds_ = 0;
+  std::vector<aabb<D>> boxes_, spring_boxes_;
+  std::vector<vec<D>> spring_x_;
+  std::vector<double> spring_r_;
+  std::vector<std::pair<index, index>> facet_pairs_;
+  std::vector<std::pair<contact_key, std::size_t>> order_;
+  std::vector<contact_key> keys_;
+  std::vector<block_contact<D>> contacts_, sorted_;
+  std::vector<vec<D>> force_;  // per contact, on the mother (this step)
+  std::vector<std::pair<index, index>> bonded_bodies_;
+};
+
+}  // namespace bpcm
