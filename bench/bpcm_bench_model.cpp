@@ -21,6 +21,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <utility>
 #include <vector>
 
 #include "bedding_slope/bedding_scene.hpp"
@@ -80,9 +82,9 @@ void use_threads(benchmark::State& state) {
 }
 
 void report(benchmark::State& state, bpcm::index particles) {
-  state.counters["particle_steps_per_s"] = benchmark::Counter(
-      static_cast<double>(particles) * static_cast<double>(state.iterations()),
-      benchmark::Counter::kIsRate);
+  state.counters["particle_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(particles) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
   state.counters["steps_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["particles"] = static_cast<double>(particles);
@@ -103,6 +105,10 @@ auto frozen_blocks(const M& m) {
   d.particles_per_chunk = m.settings.particles_per_chunk;
   d.lock_rotation = m.settings.lock_rotation;
   d.gravity = m.gravity();
+  // The live cells, body by body; cell_of[e]: the dem_system's number of model element e.
+  std::vector<bpcm::index> cell_of(static_cast<std::size_t>(m.blocks.elements.size()),
+                                   bpcm::no_index);
+  bpcm::index cells = 0;
   for (bpcm::index b = 0; b < static_cast<bpcm::index>(m.blocks.bodies.size()); ++b) {
     const auto& body = m.blocks.bodies[b];
     bpcm::simplex_mesh<D> mesh;
@@ -113,10 +119,29 @@ auto frozen_blocks(const M& m) {
       auto cell = m.blocks.elements.nodes[e];
       for (auto& id : cell) id -= body.first_node;
       mesh.cells.push_back(cell);
+      cell_of[static_cast<std::size_t>(e)] = cells++;
     }
     if (!mesh.cells.empty()) d.add_block(mesh, m.body_contact_material(b));
   }
-  d.restore(m.history());  // the pair states (bonds, shear springs) carry over
+  // Every contact state carries over (bonds, shear springs, preloads), the particle–block ones
+  // renumbered to the dem_system's cells.
+  using state = typename M::state;
+  std::vector<std::pair<bpcm::contact_key, state>> items;
+  const auto& h = m.history();
+  for (bpcm::index i = 0; i < h.size(); ++i) {
+    bpcm::contact_key k = h.keys()[static_cast<std::size_t>(i)];
+    if (k.kind == bpcm::contact_kind::particle_block) k.b = cell_of[static_cast<std::size_t>(k.b)];
+    items.push_back({k, h.state(i)});
+  }
+  std::sort(items.begin(), items.end(),
+            [](const auto& x, const auto& y) { return x.first < y.first; });
+  std::vector<bpcm::contact_key> keys;
+  for (const auto& item : items) keys.push_back(item.first);
+  bpcm::contact_history<state> renumbered;
+  renumbered.merge(keys);
+  for (std::size_t i = 0; i < items.size(); ++i)
+    renumbered.state(static_cast<bpcm::index>(i)) = items[i].second;
+  d.restore(renumbered);
   d.set_time_step(m.time_step(), true);
   return d;
 }
@@ -138,8 +163,12 @@ void particles_alone(benchmark::State& state, Scene scene) {
 }
 
 void thread_args(benchmark::internal::Benchmark* b) {
-  b->ArgName("threads")->Arg(1)->Arg(2)->Iterations(timed_steps)->UseRealTime()->Unit(
-      benchmark::kMillisecond);
+  b->ArgName("threads")
+      ->Arg(1)
+      ->Arg(2)
+      ->Iterations(timed_steps)
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
 }
 
 BENCHMARK_CAPTURE(coupled, rsa, rsa_scene)->Apply(thread_args);

@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iterator>
 #include <string>
 #include <utility>
@@ -275,37 +276,74 @@ class model_frames {
 
 /// Counts bonds that have broken: every contact ever seen intact is remembered; a remembered one
 /// that is no longer intact (or gone) is broken. Call it every step (as an observer) so that a
-/// bond made and broken between two samples is still counted; it is one linear merge of sorted
-/// key lists per call.
+/// bond made and broken between two samples is still counted. Bonds are made before the run and
+/// by replacement (the first contacts of generated particles, bonded at the detection after it),
+/// so the observer reads every contact state at its first call and at the two calls after each
+/// replacement; in between it only remembers the model and reads the states when a count is
+/// asked for (intact(), broken(), bonds_made(), ever(): the model must still be alive then).
+/// Reading tens of thousands of states every step cost about a fifth of a paper-scale step on 2
+/// threads, all of it serial.
 class bond_tracker {
  public:
   template <class Model>
   void operator()(const Model& m) {
-    update(m);
+    const std::size_t replaced = m.replacements.size();
+    if (replaced != replacements_) {
+      replacements_ = replaced;
+      full_updates_ = 2;
+    }
+    if (full_updates_ > 0) {
+      --full_updates_;
+      update(m);
+      return;
+    }
+    refresh_ = [this, &m] { update(m); };
   }
+  /// Reads every contact state of `m` now.
   template <class Model>
   void update(const Model& m) {
+    refresh_ = nullptr;
     constexpr int D = Model::D;
     using law = typename Model::contact_law_type;
-    const auto& h = m.history();
-    const auto keys = h.keys();
     intact_now_.clear();
     if constexpr (requires(const typename Model::state& s) { law::template intact<D>(s); }) {
-      for (index i = 0; i < h.size(); ++i)
-        if (law::template intact<D>(h.state(i))) intact_now_.push_back(keys[i]);
+      m.visit_pair_history([&](const contact_key& key, const typename Model::state& s) {
+        if (law::template intact<D>(s)) intact_now_.push_back(key);
+      });
     }
+    // Bonds are made rarely (at the start, by replacement) and only break in between: the
+    // union is taken only when a bond not seen before is intact.
+    const auto less = [](const contact_key& x, const contact_key& y) {
+      if (x.a != y.a) return x.a < y.a;
+      if (x.b != y.b) return x.b < y.b;
+      return x.kind < y.kind;
+    };
+    if (std::includes(ever_.begin(), ever_.end(), intact_now_.begin(), intact_now_.end(), less))
+      return;
     merged_.clear();
     std::set_union(ever_.begin(), ever_.end(), intact_now_.begin(), intact_now_.end(),
-                   std::back_inserter(merged_));
+                   std::back_inserter(merged_), less);
     ever_.swap(merged_);
   }
   /// Bonds ever seen intact.
-  std::size_t bonds_made() const { return ever_.size(); }
-  std::size_t intact() const { return intact_now_.size(); }
-  std::size_t broken() const { return ever_.size() - intact_now_.size(); }
+  std::size_t bonds_made() const {
+    catch_up();
+    return ever_.size();
+  }
+  std::size_t intact() const {
+    catch_up();
+    return intact_now_.size();
+  }
+  std::size_t broken() const {
+    catch_up();
+    return ever_.size() - intact_now_.size();
+  }
 
   /// Every bond seen intact so far, sorted (what a checkpoint keeps).
-  const std::vector<contact_key>& ever() const { return ever_; }
+  const std::vector<contact_key>& ever() const {
+    catch_up();
+    return ever_;
+  }
   /// Continues the count after a restart from the bonds seen intact before the checkpoint; the
   /// next update adds those intact now.
   void resume(std::vector<contact_key> ever) {
@@ -314,10 +352,22 @@ class bond_tracker {
             "bond_tracker: resume needs sorted, unique contact keys");
     ever_ = std::move(ever);
     intact_now_.clear();
+    refresh_ = nullptr;
   }
 
  private:
+  /// The update the last observer call left for when a count is read.
+  void catch_up() const {
+    if (!refresh_) return;
+    const std::function<void()> f = std::move(refresh_);
+    refresh_ = nullptr;
+    f();
+  }
+
   std::vector<contact_key> ever_, intact_now_, merged_;
+  std::size_t replacements_ = 0;
+  int full_updates_ = 1;  // the first call reads every state
+  mutable std::function<void()> refresh_;
 };
 
 /// CSV history of chosen block nodes: time, then per node its position, displacement and

@@ -390,6 +390,16 @@ class model {
   const std::vector<particle_contact>& contacts() const { return phase_.contacts(); }
   const std::vector<contact_force<D>>& contact_forces() const { return phase_.contact_forces(); }
   const contact_history<state>& history() const { return phase_.history(); }
+  /// fn(key, state) for every particle–particle entry of history(), in its order.
+  template <class Fn>
+  void visit_pair_history(Fn&& fn) const {
+    phase_.visit_pair_history(std::forward<Fn>(fn));
+  }
+  /// fn(key, state) for every entry of history(), in its order, without collecting it.
+  template <class Fn>
+  void visit_history(Fn&& fn) const {
+    phase_.visit_history(std::forward<Fn>(fn));
+  }
   /// Block–block contacts (semi-springs and semi-edges) of the last detection.
   const std::vector<block_contact<D>>& block_contacts() const { return semi_springs_.contacts(); }
   const std::vector<facet<D>>& facets() const { return facets_; }
@@ -418,9 +428,7 @@ class model {
   long long particle_broad_phase_runs() const { return phase_.rebuilds(); }
   /// The particle phase the model steps its particles with (solve/particle_phase.hpp), for
   /// diagnostics and benchmarks: its parameter table, candidates and thread chunks.
-  const particle_phase<D, contact_law_type, broad_phase_type>& phase() const {
-    return phase_;
-  }
+  const particle_phase<D, contact_law_type, broad_phase_type>& phase() const { return phase_; }
   /// The contact material of a body (add_block's `contact_material`).
   int body_contact_material(index body) const {
     return body_material_.at(static_cast<std::size_t>(body));

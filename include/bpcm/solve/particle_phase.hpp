@@ -403,8 +403,30 @@ class particle_phase {
     return view_forces_;
   }
   const contact_history<state>& history() const {
-    refresh_view();
+    refresh_history();
     return view_history_;
+  }
+  /// Calls fn(key, state) for every particle–particle entry of history() in its order: a
+  /// bond count every step reads only these (one pass over the candidates when no bond waits).
+  template <class Fn>
+  void visit_pair_history(Fn&& fn) const {
+    const std::size_t np = std::min(pairs_.active.size(), pairs_.size());
+    if (waiting_.size() == 0) {
+      for (std::size_t e = 0; e < np; ++e)
+        if (pairs_.active[e])
+          fn(contact_key{pairs_.a[e], pairs_.b[e], contact_kind::particle_particle},
+             pairs_.state[e]);
+      return;
+    }
+    walk([&](source from, std::size_t i, const contact_key& key) {
+      if (from != source::block) fn(key, state_of(from, i));
+    });
+  }
+  /// Calls fn(key, state) for every entry of history() in its order, without collecting it
+  /// (an observer that reads every state every step, such as a bond count).
+  template <class Fn>
+  void visit_history(Fn&& fn) const {
+    walk([&](source from, std::size_t i, const contact_key& key) { fn(key, state_of(from, i)); });
   }
   /// Number of Verlet candidate pairs (touching or not) of the last rebuild.
   std::size_t candidate_count() const { return pairs_.size(); }
@@ -660,60 +682,96 @@ class particle_phase {
     }
   }
 
-  /// Collects the contacts of the last step (pairs, bonds waiting for the next rebuild, blocks)
-  /// in key order for contacts(), contact_forces() and history().
+  /// contact_key's order, (a, b, kind) lexicographically, written out (GCC leaves the defaulted
+  /// <=> out of line, and these comparisons run for every contact of a view).
+  static bool key_less(const contact_key& x, const contact_key& y) {
+    if (x.a != y.a) return x.a < y.a;
+    if (x.b != y.b) return x.b < y.b;
+    return x.kind < y.kind;
+  }
+
+  /// Where an entry of the views comes from.
+  enum class source { pair, block, waiting };
+
+  /// Walks the contacts of the last step in key order as fn(source, i, key): the candidates in
+  /// contact (sorted by (a, b)), the bonds waiting for the next rebuild that are not among them
+  /// (sorted), and the particle–block contacts (sorted by key), merged without a sort.
+  template <class Fn>
+  void walk(Fn&& fn) const {
+    const std::size_t np = std::min(pairs_.active.size(), pairs_.size());
+    const auto waiting = waiting_.keys();
+    std::size_t e = 0, w = 0, k = 0;
+    const auto pair_key = [&](std::size_t i) {
+      return contact_key{pairs_.a[i], pairs_.b[i], contact_kind::particle_particle};
+    };
+    while (e < np && !pairs_.active[e]) ++e;
+    for (;;) {
+      // The next particle–particle entry: a candidate in contact, or a waiting bond before it
+      // (a waiting bond on a candidate in contact is that candidate's entry).
+      while (w < waiting.size() && e < np && waiting[w].a == pairs_.a[e] &&
+             waiting[w].b == pairs_.b[e])
+        ++w;
+      const bool has_pair = e < np;
+      const bool has_wait = w < waiting.size();
+      const bool take_wait = has_wait && (!has_pair || key_less(waiting[w], pair_key(e)));
+      const bool has_pp = has_pair || has_wait;
+      const contact_key pp = take_wait ? waiting[w] : (has_pair ? pair_key(e) : contact_key{});
+      const bool has_block = k < block_contacts_.size();
+      if (!has_pp && !has_block) return;
+      if (has_block && (!has_pp || key_less(block_contacts_[k].key, pp))) {
+        fn(source::block, k, block_contacts_[k].key);
+        ++k;
+      } else if (take_wait) {
+        fn(source::waiting, w, pp);
+        ++w;
+      } else {
+        fn(source::pair, e, pp);
+        ++e;
+        while (e < np && !pairs_.active[e]) ++e;
+      }
+    }
+  }
+
+  /// Collects the keys and states of the last step's contacts for history().
+  void refresh_history() const {
+    if (history_version_ == version_) return;
+    history_version_ = version_;
+    keys_.clear();
+    walk([&](source, std::size_t, const contact_key& key) { keys_.push_back(key); });
+    view_history_.clear();
+    view_history_.merge(keys_);
+    index j = 0;
+    walk([&](source from, std::size_t i, const contact_key&) {
+      view_history_.state(j++) = state_of(from, i);
+    });
+  }
+
+  /// Collects the geometry and forces of the last step's contacts for contacts() and
+  /// contact_forces() (waiting bonds have neither).
   void refresh_view() const {
     if (view_version_ == version_) return;
     view_version_ = version_;
-    struct entry {
-      contact_key key;
-      int source;  // 0: pair candidate, 1: block contact, 2: waiting bond
-      std::size_t i;
-    };
-    std::vector<entry> all;
-    for (std::size_t e = 0; e < pairs_.active.size() && e < pairs_.size(); ++e)
-      if (pairs_.active[e])
-        all.push_back({{pairs_.a[e], pairs_.b[e], contact_kind::particle_particle}, 0, e});
-    for (std::size_t i = 0; i < block_contacts_.size(); ++i)
-      all.push_back({block_contacts_[i].key, 1, i});
-    const auto pair_end =
-        all.begin() + static_cast<std::ptrdiff_t>(std::count_if(
-                          all.begin(), all.end(), [](const entry& x) { return x.source == 0; }));
-    std::vector<entry> waiting;
-    for (std::size_t h = 0; h < waiting_.keys().size(); ++h) {
-      const contact_key& k = waiting_.keys()[h];
-      const auto it = std::lower_bound(
-          all.begin(), pair_end, k, [](const entry& x, const contact_key& y) { return x.key < y; });
-      if (it == pair_end || it->key != k) waiting.push_back({k, 2, h});
-    }
-    all.insert(all.end(), waiting.begin(), waiting.end());
-    std::sort(all.begin(), all.end(), [](const entry& x, const entry& y) { return x.key < y.key; });
     view_contacts_.clear();
     view_forces_.clear();
-    std::vector<contact_key> keys;
-    for (const entry& x : all) keys.push_back(x.key);
-    view_history_.clear();
-    view_history_.merge(keys);
-    for (std::size_t j = 0; j < all.size(); ++j) {
-      const entry& x = all[j];
-      state& st = view_history_.state(static_cast<index>(j));
-      if (x.source == 0) {
-        const std::size_t e = x.i;
+    walk([&](source from, std::size_t i, const contact_key& key) {
+      if (from == source::pair) {
         pair_geometry<D> g;
-        pair_contact(x_step_.data(), r_step_.data(), e, true, g);
-        active_contact<D> c{x.key, g.normal, g.point, g.overlap};
-        c.shift = image_.shift[pairs_.image[e]];
+        pair_contact(x_step_.data(), r_step_.data(), i, true, g);
+        active_contact<D> c{key, g.normal, g.point, g.overlap};
+        c.shift = image_.shift[pairs_.image[i]];
         view_contacts_.push_back(c);
-        view_forces_.push_back(pairs_.force[e]);
-        st = pairs_.state[e];
-      } else if (x.source == 1) {
-        view_contacts_.push_back(block_contacts_[x.i]);
-        view_forces_.push_back(x.i < block_force_.size() ? block_force_[x.i] : contact_force<D>{});
-        st = block_history_.state(static_cast<index>(x.i));
-      } else {
-        st = waiting_.state(static_cast<index>(x.i));
+        view_forces_.push_back(pairs_.force[i]);
+      } else if (from == source::block) {
+        view_contacts_.push_back(block_contacts_[i]);
+        view_forces_.push_back(i < block_force_.size() ? block_force_[i] : contact_force<D>{});
       }
-    }
+    });
+  }
+
+  const state& state_of(source from, std::size_t i) const {
+    if (from == source::pair) return pairs_.state[i];
+    if (from == source::block) return block_history_.state(static_cast<index>(i));
+    return waiting_.state(static_cast<index>(i));
   }
 
   bool detected_ = false;
@@ -735,7 +793,8 @@ class particle_phase {
   std::vector<vec<D>> x_step_;      // positions of the last contact evaluation (for the views)
   std::vector<double> r_step_;      // and their radii
   pair_kernel_scratch<D> kernel_scratch_;
-  mutable long view_version_ = -1;
+  mutable long view_version_ = -1, history_version_ = -1;
+  mutable std::vector<contact_key> keys_;
   mutable std::vector<active_contact<D>> view_contacts_;
   mutable std::vector<contact_force<D>> view_forces_;
   mutable contact_history<state> view_history_;
