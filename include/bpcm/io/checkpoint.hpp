@@ -437,6 +437,16 @@ struct checkpoint_access {
     r.get(facet_local, "facet local numbers"), r.get(springs, "semi-springs");
     r.check(body_material.size() == bodies.size() && facet_local.size() == facets.size(), at,
             "cached topology does not match the bodies");
+    r.check(cell_body.empty() || cell_body.size() == ne, at, "cell bodies for ", cell_body.size(),
+            " of ", ne, " elements");
+    for (int b : cell_body)
+      r.check(b >= 0 && static_cast<std::size_t>(b) < bodies.size(), at, "cell of body ", b, " of ",
+              bodies.size());
+    for (int material : body_material)
+      r.check(material >= 0, at, "body contact material ", material);
+    for (int local : facet_local)
+      r.check(local >= 0 && local <= D, at, "facet local number ", local, " of a cell of ", D + 1,
+              " nodes");
     for (const auto& f : facets) {
       r.check(f.cell >= 0 && static_cast<std::size_t>(f.cell) < ne, at, "facet of cell ", f.cell,
               " of ", ne);
@@ -447,7 +457,18 @@ struct checkpoint_access {
       r.check(s.facet >= 0 && static_cast<std::size_t>(s.facet) < facets.size(), at,
               "semi-spring on facet ", s.facet, " of ", facets.size());
     contact_history<typename M::state> particle_history, block_history;
+    at = r.position();
     load_history(particle_history, r, "particle contact history");
+    // The particle phase makes every pair of this history a candidate at its next rebuild.
+    for (const contact_key& k : particle_history.keys()) {
+      const bool pair = k.kind == contact_kind::particle_particle;
+      r.check((pair || k.kind == contact_kind::particle_block) && k.a >= 0 &&
+                  static_cast<std::size_t>(k.a) < np && k.b >= 0 &&
+                  (pair ? k.a < k.b && static_cast<std::size_t>(k.b) < np
+                        : static_cast<std::size_t>(k.b) < ne),
+              at, "particle contact (", k.a, ", ", k.b, ") for ", np, " particles and ", ne,
+              " elements");
+    }
     load_history(block_history, r, "block contact history");
     std::vector<std::pair<index, voigt>> pending;
     r.get(pending, "pending generated-contact stresses");
