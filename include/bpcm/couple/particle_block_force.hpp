@@ -28,13 +28,4 @@ void apply_particle_block_force(particle_store<D>& particles, index p, node_stor
 }
 
 /// `force` acts on particle b and its reaction on particle a, both at `point`.
-template <int D>
-void apply_particle_pair_force(particle_store<D>& particles, index a, index b, const vec<D>& point,
-                               const vec<D>& force) {
-  particles.f[b] += force;
-  particles.torque[b] += dimension<D>::torque(point - particles.x[b], force);
-  particles.f[a] -= force;
-  particles.torque[a] -= dimension<D>::torque(point - particles.x[a], force);
-}
-
 }  // namespace bpcm

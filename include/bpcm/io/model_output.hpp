@@ -313,11 +313,7 @@ class bond_tracker {
     }
     // Bonds are made rarely (at the start, by replacement) and only break in between: the
     // union is taken only when a bond not seen before is intact.
-    const auto less = [](const contact_key& x, const contact_key& y) {
-      if (x.a != y.a) return x.a < y.a;
-      if (x.b != y.b) return x.b < y.b;
-      return x.kind < y.kind;
-    };
+    const auto less = [](const contact_key& x, const contact_key& y) { return key_less(x, y); };
     if (std::includes(ever_.begin(), ever_.end(), intact_now_.begin(), intact_now_.end(), less))
       return;
     merged_.clear();

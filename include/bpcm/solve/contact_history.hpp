@@ -24,6 +24,14 @@ struct contact_key {
   friend auto operator<=>(const contact_key&, const contact_key&) = default;
 };
 
+/// contact_key's order, (a, b, kind) lexicographically, written out for the loops that compare
+/// a key per contact every step: GCC leaves the defaulted <=> out of line there.
+inline bool key_less(const contact_key& x, const contact_key& y) {
+  if (x.a != y.a) return x.a < y.a;
+  if (x.b != y.b) return x.b < y.b;
+  return x.kind < y.kind;
+}
+
 template <class State>
 class contact_history {
  public:

@@ -682,14 +682,6 @@ class particle_phase {
     }
   }
 
-  /// contact_key's order, (a, b, kind) lexicographically, written out (GCC leaves the defaulted
-  /// <=> out of line, and these comparisons run for every contact of a view).
-  static bool key_less(const contact_key& x, const contact_key& y) {
-    if (x.a != y.a) return x.a < y.a;
-    if (x.b != y.b) return x.b < y.b;
-    return x.kind < y.kind;
-  }
-
   /// Where an entry of the views comes from.
   enum class source { pair, block, waiting };
 
