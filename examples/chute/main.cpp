@@ -15,7 +15,8 @@
 /// the data file's density per volume and I = 0.4 m r², both kept here.
 ///
 /// Usage: bpcm_chute --data FILE [--steps 1000] [--dim 3] [--skin 0.1] [--sort N] [--shuffle SEED]
-///        [--orientation]
+///        [--orientation] [--chunk N]
+/// --chunk: particles per thread work chunk (particle_phase::particles_per_chunk; default 2048).
 /// Threads: OMP_NUM_THREADS. Last line: particles=<N> steps=<S> seconds=<t>
 /// particle_steps_per_s=<r> threads=<T> ke=<KE per particle>
 
@@ -48,6 +49,7 @@ struct options {
   long sort_every = 0;       ///< spatial sort every N Verlet rebuilds (0: never)
   bool orientation = false;  ///< integrate the quaternions too (nothing reads them here)
   unsigned shuffle = 0;      ///< nonzero: load the particles in a random order (this seed)
+  std::size_t chunk = 0;     ///< particles per thread chunk (0: the engine's default)
 };
 
 options parse(int argc, char** argv) {
@@ -70,6 +72,8 @@ options parse(int argc, char** argv) {
       o.orientation = true;
     } else if (a == "--sort") {
       o.sort_every = std::stol(value());
+    } else if (a == "--chunk") {
+      o.chunk = std::stoul(value());
     } else if (a == "--shuffle") {
       o.shuffle = static_cast<unsigned>(std::stoul(value()));
     } else {
@@ -122,6 +126,7 @@ int run(const options& o) {
   sys.skin = verlet_skin<D>(o.skin);
   sys.integrate_orientation = o.orientation;  // LAMMPS sphere style: no orientation
   sys.sort_every = o.sort_every;
+  if (o.chunk > 0) sys.particles_per_chunk = o.chunk;
   sys.set_time_step(1.0e-4, true);
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -141,8 +146,9 @@ int run(const options& o) {
   }
   const double n = static_cast<double>(sys.particles.size());
   const double seconds = std::chrono::duration<double>(t1 - t0).count();
-  std::printf("contacts=%zu candidates=%zu rebuilds=%lld sorts=%ld\n", sys.contacts().size(),
-              sys.candidate_count(), sys.rebuilds(), sys.sorts());
+  std::printf("contacts=%zu candidates=%zu rebuilds=%lld sorts=%ld chunks=%zu\n",
+              sys.contacts().size(), sys.candidate_count(), sys.rebuilds(), sys.sorts(),
+              sys.pair_chunks());
   std::printf("particles=%zu steps=%ld seconds=%.4f particle_steps_per_s=%.6g threads=%d ke=%.9g\n",
               static_cast<std::size_t>(n), o.steps, seconds,
               n * static_cast<double>(o.steps) / seconds, parallel_threads(), ke / n);

@@ -202,7 +202,8 @@ struct brittle_mohr_coulomb {
       // gap and is always damped in full.
       double in_contact = 1.0;
       const double travel = std::abs(vn) * k.dt;
-      if (!intact(s) && k.overlap < travel) in_contact = 0.5 + std::max(k.overlap, 0.0) / travel;
+      if (!intact(s) && travel > 0.0 && k.overlap < travel)
+        in_contact = 0.5 + std::max(k.overlap, 0.0) / travel;
       dashpot = -k.normal_dashpot * vn * in_contact;
     }
     contact_force<D> out;

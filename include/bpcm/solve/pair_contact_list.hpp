@@ -14,6 +14,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "bpcm/core/dimension.hpp"
@@ -67,18 +68,29 @@ struct pair_contact_list {
   /// bounds depend on the particle count only: not on the thread count, and not on which
   /// candidates the broad phase found). A pair whose two particles lie in one chunk is
   /// "internal": the chunk's thread adds its force to both. A "cross" pair (b in a later chunk)
-  /// adds to a at once and leaves its force on b in its slot, which b gathers after all chunks
-  /// are done.
-  std::vector<std::uint8_t> cross;       ///< b lies in a later chunk than a
+  /// adds to a at once and leaves its force and torque on b in its share slot. The slots are
+  /// grouped by b's chunk and, within a group, in candidate order: a chunk's thread writes its
+  /// cross pairs' slots in runs, and after all chunks every chunk adds the shares of its group
+  /// to its particles in one sequential pass (the order of every sum is the candidate order).
+  std::vector<std::int32_t> slot;        ///< share slot of a cross pair, −1 for an internal one
   std::vector<std::size_t> chunk_begin;  ///< first candidate of every chunk, then size()
-  std::vector<index> offset, entries;    ///< CSR: the cross pairs of every particle b, ascending
+  std::vector<std::size_t> share_begin;  ///< first slot of every chunk's group, then the count
+  std::vector<index> share_target;       ///< particle b of every slot
 
   std::vector<std::uint8_t> active;  ///< in contact at the last step (carried with the state)
+  /// What a cross pair hands to b. A slot out of contact holds exact zeros, which leave b's
+  /// sums unchanged (a sum that starts from +0 or from the weight is never −0), so the sums do
+  /// not depend on which candidates exist.
+  struct share {
+    vec<D> force = vec<D>::Zero();
+    angular<D> torque = dimension<D>::zero_angular();
+  };
   // Written by every step; zero where not active.
   std::vector<contact_force<D>> force;  ///< on b; a takes the opposite
-  std::vector<angular<D>> torque_b;     ///< torque on b of a cross pair (its slot)
+  std::vector<share> shares;            ///< of the cross pairs, by slot
 
   std::size_t size() const { return a.size(); }
+  bool cross(std::size_t e) const { return slot[e] >= 0; }
 
   void clear_topology() {
     a.clear();
@@ -89,13 +101,11 @@ struct pair_contact_list {
 
   /// Sizes the force slots after the topology (and `active`, carried by key) was rebuilt.
   void reset_step_arrays() {
-    const std::size_t n = size();
-    force.assign(n, contact_force<D>{});
-    torque_b.assign(n, dimension<D>::zero_angular());
+    force.assign(size(), contact_force<D>{});
+    shares.assign(share_target.size(), share{});
   }
 
-  /// Chunks, cross flags and the CSR lists of the cross pairs of every particle, ascending:
-  /// the order of every particle's sum is then independent of the thread count.
+  /// Chunks and the share slots of the cross pairs (see `slot`).
   void index_by_chunk(std::size_t particles, std::size_t particles_per_chunk) {
     require(particles_per_chunk > 0, "particles per chunk must be positive, got ",
             particles_per_chunk);
@@ -109,24 +119,29 @@ struct pair_contact_list {
           static_cast<std::size_t>(std::lower_bound(a.begin(), a.end(), first) - a.begin()));
     }
     chunk_begin.push_back(n);
-    cross.resize(n);
-    offset.assign(particles + 1, 0);
-    for (std::size_t k = 0; k < n; ++k) {
-      cross[k] = static_cast<std::uint8_t>(static_cast<std::size_t>(b[k]) / particles_per_chunk !=
-                                           static_cast<std::size_t>(a[k]) / particles_per_chunk);
-      if (cross[k]) ++offset[static_cast<std::size_t>(b[k]) + 1];
+    const auto chunk_of = [particles_per_chunk](index i) {
+      return static_cast<std::size_t>(i) / particles_per_chunk;
+    };
+    share_begin.assign(chunks + 1, 0);
+    for (std::size_t k = 0; k < n; ++k)
+      if (chunk_of(b[k]) != chunk_of(a[k])) ++share_begin[chunk_of(b[k]) + 1];
+    for (std::size_t c = 1; c <= chunks; ++c) share_begin[c] += share_begin[c - 1];
+    require(
+        share_begin[chunks] <= static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()),
+        "too many pairs across thread chunks: ", share_begin[chunks]);
+    share_target.resize(share_begin[chunks]);
+    fill_.assign(share_begin.begin(), share_begin.end() - 1);
+    slot.assign(n, -1);
+    for (std::size_t e = 0; e < n; ++e) {
+      if (chunk_of(b[e]) == chunk_of(a[e])) continue;
+      const std::size_t s = fill_[chunk_of(b[e])]++;
+      slot[e] = static_cast<std::int32_t>(s);
+      share_target[s] = b[e];
     }
-    for (std::size_t i = 1; i <= particles; ++i) offset[i] += offset[i - 1];
-    entries.resize(static_cast<std::size_t>(offset[particles]));
-    fill_.assign(offset.begin(), offset.end() - 1);
-    for (std::size_t e = 0; e < n; ++e)
-      if (cross[e])
-        entries[static_cast<std::size_t>(fill_[static_cast<std::size_t>(b[e])]++)] =
-            static_cast<index>(e);
   }
 
  private:
-  std::vector<index> fill_;
+  std::vector<std::size_t> fill_;
 };
 
 }  // namespace bpcm

@@ -93,7 +93,7 @@ void leave_contact(pair_contact_list<D, State>& pairs, std::size_t e) {
   pairs.active[e] = 0;
   pairs.state[e] = State{};
   pairs.force[e] = contact_force<D>{};
-  pairs.torque_b[e] = dimension<D>::zero_angular();
+  if (pairs.cross(e)) pairs.shares[static_cast<std::size_t>(pairs.slot[e])] = {};
 }
 
 }  // namespace pair_kernel_detail
@@ -254,8 +254,8 @@ template <class Law, int D, class Damp, class Screen = no_contact_screen>
               tb[k] = batch.torque_b[k][j];
             }
           }
-          if (pairs.cross[e]) {
-            pairs.torque_b[e] = tb;
+          if (pairs.cross(e)) {
+            pairs.shares[static_cast<std::size_t>(pairs.slot[e])] = {force, tb};
           } else {
             ps.f[b] += force;
             ps.torque[b] += tb;
@@ -312,8 +312,8 @@ template <class Law, int D, class Damp, class Screen = no_contact_screen>
           pairs.force[e] = f;
           const angular<D> ta = dimension<D>::torque(ra, (-f.force).eval());
           const angular<D> tb = dimension<D>::torque(rb, f.force);
-          if (pairs.cross[e]) {
-            pairs.torque_b[e] = tb;
+          if (pairs.cross(e)) {
+            pairs.shares[static_cast<std::size_t>(pairs.slot[e])] = {f.force, tb};
           } else {
             ps.f[b] += f.force;
             ps.torque[b] += tb;
@@ -323,18 +323,18 @@ template <class Law, int D, class Damp, class Screen = no_contact_screen>
         }
       }
     }
-  // The shares of pairs across chunks, in candidate order; a candidate out of contact adds
-  // nothing (not even a zero), so the sum does not depend on which candidates exist.
-  BPCM_PARALLEL_FOR(np)
-  for (index q = 0; q < np; ++q) {
-    const auto end = pairs.offset[static_cast<std::size_t>(q) + 1];
-    for (index k = pairs.offset[static_cast<std::size_t>(q)]; k < end; ++k) {
-      const auto e = static_cast<std::size_t>(pairs.entries[static_cast<std::size_t>(k)]);
-      if (!active[e]) continue;
-      ps.f[q] += pairs.force[e].force;
-      ps.torque[q] += pairs.torque_b[e];
+  // The shares of pairs across chunks: every chunk adds its group's slots to its particles,
+  // in candidate order; a candidate out of contact adds exact zeros (pair_contact_list::share).
+  const auto* shares = pairs.shares.data();
+  const index* target = pairs.share_target.data();
+  BPCM_PARALLEL_FOR_DYNAMIC(static_cast<std::ptrdiff_t>(pairs.share_target.size()))
+  for (std::ptrdiff_t c = 0; c < chunks; ++c)
+    for (std::size_t k = pairs.share_begin[static_cast<std::size_t>(c)],
+                     end = pairs.share_begin[static_cast<std::size_t>(c) + 1];
+         k < end; ++k) {
+      ps.f[target[k]] += shares[k].force;
+      ps.torque[target[k]] += shares[k].torque;
     }
-  }
 }
 
 }  // namespace bpcm
