@@ -118,6 +118,26 @@ BENCHMARK(detect_pocm_narrow)
     ->Range(1000, 1000000)
     ->Unit(benchmark::kMillisecond);
 
+/// The particle–block narrow phase alone on fixed candidates (slices of whole particles on the
+/// threads, joined in order): OMP_NUM_THREADS=1 and 2 give its thread scaling.
+void detect_particle_block(benchmark::State& state) {
+  const auto& s = make_scene<3>(static_cast<int>(state.range(0)));
+  bpcm::pocm broad;
+  bpcm::candidate_pairs<3> cand;
+  std::vector<bpcm::particle_block_contact<3>> blocks;
+  broad.find(s.centres, s.radii, s.boxes, margin, cand);
+  for (auto _ : state) {
+    bpcm::particle_block_contacts<3>(s.centres, s.radii, s.nodes, s.facets, cand.particle_facet,
+                                     0.0, blocks);
+    benchmark::DoNotOptimize(blocks.data());
+  }
+  state.counters["candidates"] = static_cast<double>(cand.particle_facet.size());
+  state.counters["contacts"] = static_cast<double>(blocks.size());
+  state.counters["threads"] = bpcm::parallel_threads();
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(cand.particle_facet.size()));
+}
+BENCHMARK(detect_particle_block)->Arg(100000)->Unit(benchmark::kMillisecond);
+
 /// Radius ratio 1:10 (radii log-uniform in [0.5, 5]): the default cell (the widest box) against
 /// a cell of the mean box width 2 (E[r] + margin) = 2 (1.954 + 0.05) ≈ 4.0.
 void detect_pocm_wide_default(benchmark::State& state) {

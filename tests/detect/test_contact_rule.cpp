@@ -7,6 +7,9 @@
 #include <bpcm/detect.hpp>
 #include <bpcm/mesh/structured.hpp>
 #include <cmath>
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
 
 using namespace bpcm;
 using doctest::Approx;
@@ -140,4 +143,56 @@ TEST_CASE("a particle behind a facet gets no contact from it; one contact per ce
   CHECK(out[0].hit.kind == feature_kind::face);
   CHECK(out[0].hit.gap == Approx(-0.8));
   CHECK(out[0].hit.normal.z() == Approx(1.0));
+}
+
+TEST_CASE("particle-block contacts in work slices equal those found one particle at a time") {
+  // A long bed of 800 triangles under a row of 4,000 overlapping discs: about 12,000
+  // particle-facet candidates, so several slices of particle_block_slice run on the threads.
+  const auto m = structured_rectangle({0, 0}, {400, 1}, 400, 1);
+  const auto facets = free_facets<2>(m.nodes, m.cells);
+  std::vector<vec<2>> centres;
+  std::vector<double> radii;
+  for (int i = 0; i < 4000; ++i) {
+    centres.push_back({0.05 + 0.1 * i, 1.5 + 0.05 * std::sin(0.37 * i)});
+    radii.push_back(0.6);
+  }
+  std::vector<aabb<2>> boxes;
+  facet_boxes<2>(m.nodes, facets, boxes);
+  candidate_pairs<2> cand;
+  pocm{}.find(centres, radii, boxes, 0.0, cand);
+  REQUIRE(cand.particle_facet.size() > 3 * particle_block_slice);
+#if defined(_OPENMP)
+  const int threads_before = omp_get_max_threads();
+#endif
+  const auto run = [&](int threads) {
+#if defined(_OPENMP)
+    omp_set_num_threads(threads);
+#else
+    (void)threads;
+#endif
+    std::vector<particle_block_contact<2>> out;
+    particle_block_contacts<2>(centres, radii, m.nodes, facets, cand.particle_facet, 0.0, out);
+    return out;
+  };
+  const auto one = run(1), two = run(2);
+#if defined(_OPENMP)
+  omp_set_num_threads(threads_before);
+#endif
+  std::vector<particle_block_contact<2>> each;
+  for (std::size_t i = 0; i < centres.size(); ++i)
+    for (const auto& c : contacts_of<2>(m.nodes, facets, centres[i], radii[i])) {
+      each.push_back(c);
+      each.back().particle = static_cast<bpcm::index>(i);
+    }
+  const auto same = [](const auto& a, const auto& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (a[i].particle != b[i].particle || a[i].facet != b[i].facet ||
+          a[i].hit.gap != b[i].hit.gap || a[i].nodes != b[i].nodes)
+        return false;
+    return true;
+  };
+  CHECK(each.size() >= centres.size());  // every disc touches the bed's top
+  CHECK(same(one, each));
+  CHECK(same(two, each));
 }

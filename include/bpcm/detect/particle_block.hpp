@@ -30,6 +30,7 @@
 #include "bpcm/core/mesh.hpp"
 #include "bpcm/detect/candidates.hpp"
 #include "bpcm/geometry/narrow_phase.hpp"
+#include "bpcm/solve/parallel.hpp"
 
 namespace bpcm {
 
@@ -91,30 +92,22 @@ bool feature_in_facet(const std::array<index, 3>& key, int node_count, const fac
 }
 }  // namespace detail
 
-/// Contacts between particles and the free facets of the block mesh, from particle–facet
-/// candidates sorted by particle (as every broad phase returns them). Appends nothing for a
-/// candidate that does not touch within `tol` (Eq. 2). Output sorted by (particle, facet).
+namespace detail {
+/// The contacts of the particles of candidates [begin, end) (whole particles), appended to out.
 template <int D>
-void particle_block_contacts(span_of<vec<D>> centres, span_of<double> radii, span_of<vec<D>> nodes,
-                             span_of<facet<D>> facets, span_of<std::pair<index, index>> candidates,
-                             double tol, std::vector<particle_block_contact<D>>& out) {
-  out.clear();
-  std::vector<detail::ranked_hit<D>> hits;
+void particle_block_range(span_of<vec<D>> centres, span_of<double> radii, span_of<vec<D>> nodes,
+                          span_of<facet<D>> facets, span_of<std::pair<index, index>> candidates,
+                          std::size_t first, std::size_t last, double tol,
+                          std::vector<particle_block_contact<D>>& out) {
+  std::vector<ranked_hit<D>> hits;
   std::vector<std::size_t> accepted;
-  for (std::size_t begin = 0; begin < candidates.size();) {
+  for (std::size_t begin = first; begin < last;) {
     const index p = candidates[begin].first;
-    require(p >= 0 && static_cast<std::size_t>(p) < centres.size(),
-            "particle_block_contacts: candidate particle ", p, " out of range");
     std::size_t end = begin;
-    while (end < candidates.size() && candidates[end].first == p) ++end;
-    require(end == candidates.size() || candidates[end].first > p,
-            "particle_block_contacts: candidates are not sorted by particle (", p, " before ",
-            end < candidates.size() ? candidates[end].first : p, ")");
+    while (end < last && candidates[end].first == p) ++end;
     hits.clear();
     for (std::size_t c = begin; c < end; ++c) {
       const index fi = candidates[c].second;
-      require(fi >= 0 && static_cast<std::size_t>(fi) < facets.size(),
-              "particle_block_contacts: candidate facet ", fi, " out of range");
       const facet<D>& f = facets[fi];
       std::array<vec<D>, D> corners;
       for (int k = 0; k < D; ++k) corners[k] = nodes[f.nodes[k]];
@@ -124,14 +117,14 @@ void particle_block_contacts(span_of<vec<D>> centres, span_of<double> radii, spa
       // Rule 2: the particle is behind this facet (edge and face hits only; a vertex normal is
       // radial and the vertex is shared with facets that do face the particle).
       if (hit->kind != feature_kind::point && hit->normal.dot(outward) < 0.0) continue;
-      detail::ranked_hit<D> r{{p, fi, f.cell, *hit, {no_index, no_index, no_index}},
-                              {no_index, no_index, no_index}};
+      ranked_hit<D> r{{p, fi, f.cell, *hit, {no_index, no_index, no_index}},
+                      {no_index, no_index, no_index}};
       for (int k = 0; k < hit->node_count; ++k) r.contact.nodes[k] = f.nodes[hit->local[k]];
       r.key = r.contact.nodes;
-      detail::small_sort(r.key.begin(), r.key.begin() + hit->node_count, std::less<>{});
+      small_sort(r.key.begin(), r.key.begin() + hit->node_count, std::less<>{});
       hits.push_back(r);
     }
-    detail::small_sort(hits.begin(), hits.end(), detail::key_less<D>);
+    small_sort(hits.begin(), hits.end(), key_less<D>);
     accepted.clear();
     for (std::size_t h = 0; h < hits.size(); ++h) {
       const auto& cand = hits[h];
@@ -141,20 +134,65 @@ void particle_block_contacts(span_of<vec<D>> centres, span_of<double> radii, spa
         if (acc.contact.cell == cand.contact.cell ||                       // rule 4a
             (acc.contact.hit.node_count == cand.contact.hit.node_count &&  // rule 4b
              acc.key == cand.key) ||
-            detail::feature_in_facet<D>(cand.key, cand.contact.hit.node_count,  // rule 4c
-                                        facets[acc.contact.facet])) {
+            feature_in_facet<D>(cand.key, cand.contact.hit.node_count,  // rule 4c
+                                facets[acc.contact.facet])) {
           keep = false;
           break;
         }
       }
       if (keep) accepted.push_back(h);
     }
-    detail::small_sort(accepted.begin(), accepted.end(), [&hits](std::size_t a, std::size_t b) {
+    small_sort(accepted.begin(), accepted.end(), [&hits](std::size_t a, std::size_t b) {
       return (hits[a].contact.facet) < (hits[b].contact.facet);
     });
     for (std::size_t a : accepted) out.push_back(hits[a].contact);
     begin = end;
   }
+}
+}  // namespace detail
+
+/// Candidates per work slice of particle_block_contacts (cut at the next particle boundary).
+inline constexpr std::size_t particle_block_slice = 2048;
+
+/// Contacts between particles and the free facets of the block mesh, from particle–facet
+/// candidates sorted by particle (as every broad phase returns them). Appends nothing for a
+/// candidate that does not touch within `tol` (Eq. 2). Output sorted by (particle, facet).
+/// The candidates are checked first; then slices of whole particles run on threads and are
+/// joined in order, so the output is the same for any thread count.
+template <int D>
+void particle_block_contacts(span_of<vec<D>> centres, span_of<double> radii, span_of<vec<D>> nodes,
+                             span_of<facet<D>> facets, span_of<std::pair<index, index>> candidates,
+                             double tol, std::vector<particle_block_contact<D>>& out) {
+  out.clear();
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    const auto [p, fi] = candidates[c];
+    require(p >= 0 && static_cast<std::size_t>(p) < centres.size(),
+            "particle_block_contacts: candidate particle ", p, " out of range");
+    require(c == 0 || candidates[c - 1].first <= p,
+            "particle_block_contacts: candidates are not sorted by particle (",
+            c == 0 ? p : candidates[c - 1].first, " before ", p, ")");
+    require(fi >= 0 && static_cast<std::size_t>(fi) < facets.size(),
+            "particle_block_contacts: candidate facet ", fi, " out of range");
+  }
+  std::vector<std::size_t> cuts{0};
+  while (cuts.back() < candidates.size()) {
+    std::size_t cut = std::min(candidates.size(), cuts.back() + particle_block_slice);
+    while (cut < candidates.size() && candidates[cut].first == candidates[cut - 1].first) ++cut;
+    cuts.push_back(cut);
+  }
+  const auto slices = static_cast<std::ptrdiff_t>(cuts.size()) - 1;
+  if (slices <= 1) {
+    detail::particle_block_range<D>(centres, radii, nodes, facets, candidates, 0, candidates.size(),
+                                    tol, out);
+    return;
+  }
+  std::vector<std::vector<particle_block_contact<D>>> parts(static_cast<std::size_t>(slices));
+  BPCM_PARALLEL_FOR_DYNAMIC(static_cast<std::ptrdiff_t>(candidates.size()))
+  for (std::ptrdiff_t k = 0; k < slices; ++k)
+    detail::particle_block_range<D>(
+        centres, radii, nodes, facets, candidates, cuts[static_cast<std::size_t>(k)],
+        cuts[static_cast<std::size_t>(k) + 1], tol, parts[static_cast<std::size_t>(k)]);
+  for (const auto& part : parts) out.insert(out.end(), part.begin(), part.end());
 }
 
 }  // namespace bpcm
