@@ -36,7 +36,10 @@ def main():
     # What the replacements took out of K + U + P beyond what they put into contact springs.
     handover = -(column(d, "replacement") + preload)
     step_change = -column(d, "step_change")
-    sinks = gained + strain + contacts + plastic + damping + supports + handover + step_change
+    viscous = -column(d, "work_viscous")  # the element viscosity's dissipation
+    lumping = -column(d, "replacement_lumping")  # part of the handover: the lumped nodes' excess
+    sinks = (gained + strain + contacts + plastic + damping + supports + handover + step_change +
+             viscous)
     scale = max(np.max(np.abs(c)) for c in (released, kinetic, contacts, d["strain"]))
 
     # MJ for landslide scales, J for small test scenes.
@@ -59,10 +62,14 @@ def main():
 
     # The small terms on their own axis.
     sx.plot(t, plastic * mj, label="plastic work of the blocks")
+    if np.any(viscous):
+        sx.plot(t, viscous * mj, label="dissipated by the element viscosity")
     sx.plot(t, strain * mj, label="strain energy change")
     if np.any(handover):
         sx.plot(t, handover * mj, label="released by replacement, less the preload")
         sx.plot(t, preload * mj, "--", label="Eq. 30 preload put into contact springs")
+        if np.any(lumping):
+            sx.plot(t, lumping * mj, ":", label="of the handover: lumped kinetic energy")
     if np.any(step_change):
         sx.plot(t, step_change * mj, label="midpoint shift at time-step changes")
     sx.set_ylabel(f"energy [{unit} per m]")

@@ -61,12 +61,12 @@ int main(int argc, char** argv) {
     const double scale = budget.scale();
     std::printf(
         "bedding_energy: potential released %.6g J, kinetic %.6g J, contacts took %.6g J, "
-        "element viscosity %.6g J, block dissipation %.6g J, replacement %.6g J (kinetic %.6g, "
-        "strain %.6g, potential %.6g), preload %.6g J, step change %.6g J\n",
+        "element viscosity %.6g J, block dissipation %.6g J, replacement %.6g J (kinetic %.6g of "
+        "which lumping %.6g, strain %.6g, potential %.6g), preload %.6g J, step change %.6g J\n",
         budget.initial().potential - r.potential, r.kinetic_translation + r.kinetic_rotation,
         -r.work_contacts + r.preload, -r.work_viscous, r.block_dissipation, r.replacement,
-        r.replacement_kinetic, -r.replaced_strain, r.replacement_potential, r.preload,
-        r.step_change);
+        r.replacement_kinetic, r.replacement_lumping, -r.replaced_strain, r.replacement_potential,
+        r.preload, r.step_change);
     std::printf(
         "steps=%lld replaced=%zu scale=%.6g residual=%.3g closure=%.3g gain=%.3g lift=%.6g\n",
         m.step_count, m.replacements.size(), scale, worst / scale, worst_closure / scale,

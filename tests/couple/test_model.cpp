@@ -49,7 +49,7 @@ void spin_and_stretch(Model& m) {
 }
 }  // namespace
 
-TEST_CASE("single-particle replacement conserves mass, momentum and angular momentum") {
+TEST_CASE("single-particle replacement conserves mass and momentum and makes no kinetic energy") {
   model<soft_2d> m;
   const bpcm::index body =
       m.add_block(structured_rectangle(vec<2>(0, 0), vec<2>(1, 1), 4, 4), rock<2>(), 0);
@@ -59,12 +59,24 @@ TEST_CASE("single-particle replacement conserves mass, momentum and angular mome
   const double mass = m.total_mass();
   const vec<2> p = m.momentum();
   const double l = test::angular_momentum(m);
+  const double kinetic = m.kinetic_energy();
   for (bpcm::index e : {5, 6, 17}) m.replace(e);
   CHECK(m.particles.size() == 3);
   CHECK(m.live_elements() == 29);
   CHECK(m.total_mass() == bpcm::test::rel(mass).epsilon(1e-14));
   CHECK((m.momentum() - p).norm() < 1e-13 * mass);
-  CHECK(std::abs(test::angular_momentum(m) - l) < 1e-13 * mass);
+  // The particles spin with their elements; an inscribed disc has less inertia than its
+  // element, so the spin angular momentum falls (keeping it spun them several times faster than
+  // the elements and made energy), and the kinetic energy falls by at least the lumping term.
+  double lumping = 0.0;
+  for (const auto& r : m.replacements) lumping += r.kinetic_lumping;
+  INFO("angular momentum ", l, " -> ", test::angular_momentum(m), ", kinetic ", kinetic, " -> ",
+       m.kinetic_energy(), " J, lumping ", lumping, " J");
+  CHECK(lumping < 0.0);
+  CHECK(m.kinetic_energy() - kinetic <= lumping * (1 - 1e-12));
+  // spin_and_stretch's rotation rate is ½(0.9 + 0.7) = 0.8 rad/s.
+  for (bpcm::index i = 0; i < m.particles.size(); ++i)
+    CHECK(m.particles.w[i] == bpcm::test::rel(0.8));
   CHECK(m.particle_origin[1] == 6);
   CHECK(m.replacements.size() == 3);
   CHECK_THROWS_WITH(m.replace(5), doctest::Contains("element 5 is not a live element"));
@@ -203,11 +215,65 @@ TEST_CASE_TEMPLATE("Eq. 30: a cluster takes over its element's stress side by si
   }
   CHECK(internal > 0);
   const double scale = sigma.cwiseAbs().maxCoeff() * snap.facet_measure(0);
+  // Every side passes the same fraction f of σ n |side|: f = 1 unless the contact springs would
+  // then store more than the element's strain energy, and then they store exactly that.
+  const vec<D> first = snap.facet_measure(0) * traction<D>(sigma, snap.facet_plane(0).first);
+  const double f = side_force[0].dot(first) / first.squaredNorm();
+  const replacement_record& rec = m.replacements.back();
+  MESSAGE(D, "D: sides pass ", f, " of σ n |side|; preload ", rec.preload_energy,
+          " J, the element's strain energy ", rec.strain_energy, " J");
+  CHECK(f > 0.0);
+  CHECK(f <= 1.0 + 1e-12);
+  if (f < 1.0 - 1e-12)
+    CHECK(rec.preload_energy == doctest::Approx(rec.strain_energy).epsilon(1e-12));
+  CHECK(rec.preload_energy <= rec.strain_energy * (1 + 1e-12));
   for (int k = 0; k <= D; ++k) {
     REQUIRE(side_contacts[k] > 0);
     const auto [n, offset] = snap.facet_plane(k);
     const vec<D> expected = snap.facet_measure(k) * traction<D>(sigma, n);
-    CHECK((side_force[k] - expected).norm() < 1e-12 * scale);
+    CHECK((side_force[k] - f * expected).norm() < 1e-12 * scale);
   }
   CHECK(net.norm() < 1e-12 * scale);
+}
+
+TEST_CASE("the bonds of a failed element's particles: the contact table's or its own strength") {
+  // An element that failed in tension (T = 0) with half its cohesion left is replaced by a
+  // cluster. By default (the paper's reading) its particles' first contacts take the contact
+  // table's T0 and C0; with inherited_strength::failed_element they take the element's own
+  // strength, so they carry no tension from the start.
+  using cluster_soft_2d = config<2, mohr_coulomb_softening, random_cluster>;
+  for (const auto policy :
+       {inherited_strength::contact_table, inherited_strength::failed_element}) {
+    model<cluster_soft_2d> m(3);
+    m.add_block(structured_rectangle(vec<2>(0, 0), vec<2>(1, 1), 3, 3), rock<2>(), 0);
+    contact_material table = rock_contacts();
+    table.tensile = 2e6;  // the table's strength differs from the rock's 1 MPa
+    table.cohesion = 3e6;
+    m.set_contact(0, 0, brittle_mohr_coulomb::from(table));
+    m.generation_params.count = 12;
+    m.settings.bond_strength = policy;
+    const bpcm::index e = 8;  // inside the mesh
+    m.blocks.elements.state[e].t = 0.0;
+    m.blocks.elements.state[e].c = 0.5e6;
+    m.replace(e);
+    m.stable_time_step();  // detects the first contacts and bonds them
+    int bonds = 0;
+    const auto& contacts = m.contacts();
+    for (std::size_t i = 0; i < contacts.size(); ++i) {
+      const auto& c = contacts[i];
+      const bool pair = c.key.kind == contact_kind::particle_particle;
+      if (m.particle_origin[c.key.a] != e && !(pair && m.particle_origin[c.key.b] == e)) continue;
+      const auto& s = m.history().state(static_cast<bpcm::index>(i));
+      ++bonds;
+      if (policy == inherited_strength::contact_table) {
+        CHECK(s.tensile == 2e6);
+        CHECK(s.cohesion == 3e6);
+      } else {
+        CHECK(s.tensile == 0.0);
+        CHECK(s.cohesion == 0.5e6);
+        CHECK(brittle_mohr_coulomb::intact<2>(s));  // sheared, still cohesive
+      }
+    }
+    CHECK(bonds > 12);
+  }
 }

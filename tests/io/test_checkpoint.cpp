@@ -188,7 +188,7 @@ TEST_CASE(
   bytes[8] = 9;
   CHECK_THROWS_WITH(restore(bytes),
                     "bpcm: ck.bpcm: byte 8: checkpoint format version 9, this "
-                    "build reads version 7");
+                    "build reads version 8");
   bytes = good;
   bytes[12] = 3;
   CHECK_THROWS_WITH(restore(bytes),

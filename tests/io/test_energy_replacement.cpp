@@ -180,3 +180,120 @@ TEST_CASE(
   CHECK(handover < 1e-4 * scale);
   CHECK(worst_gain < 1e-3 * scale);
 }
+
+namespace handover {
+template <int D, class Generation>
+struct handover_case {
+  static constexpr int dim = D;
+  using generation = Generation;
+};
+using single_2d_case = handover_case<2, single_particle>;
+using cluster_2d_case = handover_case<2, random_cluster>;
+using single_3d_case = handover_case<3, single_particle>;
+using cluster_3d_case = handover_case<3, random_cluster>;
+
+/// The element nearest the centre of the block (one with a neighbour on every side).
+template <class Model>
+bpcm::index central_element(const Model& m, const vec<Model::D>& centre) {
+  bpcm::index best = 0;
+  double nearest = 1e300;
+  for (bpcm::index e = 0; e < m.blocks.elements.size(); ++e) {
+    vec<Model::D> c = vec<Model::D>::Zero();
+    for (bpcm::index n : m.blocks.elements.nodes[e]) c += m.blocks.nodes.x[n];
+    c /= Model::D + 1;
+    if ((c - centre).norm() < nearest) nearest = (c - centre).norm(), best = e;
+  }
+  return best;
+}
+}  // namespace handover
+
+TEST_CASE_TEMPLATE("replacing a moving, spinning, stressed element makes no energy", T,
+                   handover::single_2d_case, handover::cluster_2d_case, handover::single_3d_case,
+                   handover::cluster_3d_case) {
+  // A prestressed elastic block translating, spinning at 10 rad/s and stretching; its central
+  // element is replaced after a few steps. The budget books the handover: the kinetic change
+  // (`replacement_kinetic`), of which `replacement_lumping` is what the lumped nodes carried
+  // beyond the element's true mass distribution, the strain energy that leaves, and the preload
+  // springs (`preload`, at the next detection). Kinetic + strain + preload must not rise, and the
+  // particles' kinetic energy must not exceed the element's true one. The contact springs are
+  // ten times softer than the rock, so the full Eq. 30 forces would store more than the
+  // element's strain energy.
+  constexpr int D = T::dim;
+  using config = test::model_config<D, linear_elastic, typename T::generation>;
+  model<config> m(5);
+  if constexpr (std::is_same_v<typename T::generation, random_cluster>)
+    m.generation_params.count = D == 2 ? 12 : 16;
+  const linear_elastic::params ep{elastic_moduli::from_young_poisson(1e9, 0.25)};
+  vec<D> hi = vec<D>::Constant(0.6);
+  hi[0] = 1.0;
+  if constexpr (D == 2) {
+    m.add_block(structured_rectangle(vec<2>(0, 0), hi, 5, 3), {2500.0, ep}, 0);
+  } else {
+    m.add_block(structured_box(vec<3>(0, 0, 0), hi, 5, 3, 3), {2500.0, ep}, 0);
+  }
+  contact_material c;
+  c.young = 1e8;
+  c.poisson = 0.25;
+  c.friction_deg = 30;
+  c.tensile = 1e6;
+  c.cohesion = 1e6;
+  m.set_contact(0, 0, brittle_mohr_coulomb::from(c));
+  voigt sigma;
+  sigma << -2e6, -1e6, -1.5e6, 4e5, 0.0, 0.0;
+  if constexpr (D == 3) sigma[4] = -3e5, sigma[5] = 2e5;
+  for (auto& s : m.blocks.elements.stress) s = sigma;
+  const vec<D> centre = 0.5 * hi;
+  angular<D> w;
+  if constexpr (D == 2) {
+    w = 10.0;
+  } else {
+    w = vec<3>(0.3, -0.4, 1.2).normalized() * 10.0;
+  }
+  for (bpcm::index i = 0; i < m.blocks.nodes.size(); ++i) {
+    const vec<D> r = m.blocks.nodes.x[i] - centre;
+    vec<D> v = dimension<D>::spin_velocity(w, r) + 0.3 * r;
+    v[0] += 1.0;
+    m.blocks.nodes.v[i] = v;
+  }
+  m.use_stable_time_step();
+  const bpcm::index target = handover::central_element(m, centre);
+  energy_budget<D> budget(0);
+  energy_row before{};
+  double model_kinetic_change = 0.0;
+  long long replaced_at = -1;
+  auto replace_one = [&](auto& model) {
+    if (replaced_at >= 0 || model.step_count < 20) return;
+    const double k = model.kinetic_energy();
+    model.replace(target);
+    model_kinetic_change = model.kinetic_energy() - k;
+    replaced_at = model.step_count;
+  };
+  auto keep = [&](const auto& model) {
+    if (replaced_at < 0 || model.step_count < replaced_at) before = budget.current();
+  };
+  m.run_until(40 * m.time_step(), keep, replace_one, budget);
+  REQUIRE(m.replacements.size() == 1);
+  const replacement_record& rec = m.replacements[0];
+  const energy_row& r = budget.current();
+  const double handover = r.replacement + r.preload;
+  INFO("replacement ", r.replacement, " J: kinetic ", r.replacement_kinetic, " (lumping ",
+       r.replacement_lumping, ", the model's ", model_kinetic_change, "), strain ",
+       -r.replaced_strain, "; preload ", r.preload, " J (the element's strain energy ",
+       rec.strain_energy, " J); handover ", handover, " J; scale ", budget.scale(), " J");
+  MESSAGE(
+      D, "D ",
+      std::string(std::is_same_v<typename T::generation, random_cluster> ? "cluster" : "single"),
+      ": kinetic ", r.replacement_kinetic, " J (lumping ", r.replacement_lumping, "), strain −",
+      r.replaced_strain, " J, preload ", r.preload, " J of ", rec.strain_energy, " J: handover ",
+      handover, " J");
+  CHECK(before.replacement == 0.0);
+  CHECK(r.replacement_kinetic == doctest::Approx(model_kinetic_change).epsilon(1e-9));
+  CHECK(r.replacement_lumping < 0.0);
+  CHECK(r.replacement_lumping == doctest::Approx(rec.kinetic_lumping).epsilon(1e-14));
+  // The particles' kinetic energy is not above the element's true one.
+  CHECK(r.replacement_kinetic - r.replacement_lumping <= 1e-12 * budget.scale());
+  CHECK(r.replaced_strain == doctest::Approx(rec.strain_energy).epsilon(1e-12));
+  CHECK(r.preload > 0.0);
+  CHECK(r.preload <= rec.strain_energy * (1 + 1e-12));
+  CHECK(handover <= 1e-12 * budget.scale());
+}

@@ -12,6 +12,7 @@
 
 #include "bpcm/core/concepts.hpp"
 #include "bpcm/core/voigt.hpp"
+#include "bpcm/law/elastic_moduli.hpp"
 
 namespace bpcm {
 
@@ -184,6 +185,19 @@ double smallest_altitude(const shape_gradient_matrix<E>& g) {
   double largest = 0.0;
   for (int i = 0; i < E::nodes; ++i) largest = std::max(largest, g.col(i).norm());
   return largest > 0.0 ? 1.0 / largest : std::numeric_limits<double>::infinity();
+}
+
+/// Strain energy V ½ σ:C⁻¹:σ of an element at x^{n+½}, where the half-step velocities v^{n+½} and
+/// the midpoint potential belong: the stored stress belongs to x^n (it was updated with v^{n−½}),
+/// and half the elastic increment of the next step, from v^{n+½} on the positions x^{n+1} as the
+/// step takes it, brings it to x^{n+½} (solve/energy.hpp, and the preload bound of replacement).
+template <element E>
+double midstep_strain_energy(const typename E::coordinates& x,
+                             const std::array<vec<E::dim>, E::nodes>& v, const voigt& stress,
+                             const elastic_moduli& moduli, double dt) {
+  const mat<E::dim> l = midstep_velocity_gradient<E>(E::shape_gradients(x), v, dt);
+  const voigt mid = stress + 0.5 * moduli.stress_increment(strain_increment<E::dim>(l, dt));
+  return E::signed_measure(x) * moduli.complementary_energy_density(mid);
 }
 
 /// Lumped mass per node: each node takes an equal share ρV/n of the element's mass (FLAC3D's

@@ -31,6 +31,8 @@ struct dimension<2> {
   static rotation identity_rotation() { return 0.0; }
   /// Torque of force `f` applied at lever arm `r` (r × f, its z component).
   static angular torque(const vector& r, const vector& f) { return r.x() * f.y() - r.y() * f.x(); }
+  /// w · w (for ½ I ω²).
+  static double squared_norm(angular w) { return w * w; }
   /// Velocity of a point at lever arm `r` on a body spinning at `w` (w × r).
   static vector spin_velocity(angular w, const vector& r) { return {-w * r.y(), w * r.x()}; }
   /// Advances the rotation state by angular velocity `w` over `dt`.
@@ -54,6 +56,7 @@ struct dimension<3> {
   static angular zero_angular() { return angular::Zero(); }
   static rotation identity_rotation() { return rotation::Identity(); }
   static angular torque(const vector& r, const vector& f) { return r.cross(f); }
+  static double squared_norm(const angular& w) { return w.squaredNorm(); }
   static vector spin_velocity(const angular& w, const vector& r) { return w.cross(r); }
   /// Exact rotation by the angle |w|dt about w, applied on the left (spatial angular velocity).
   static void rotate(rotation& q, const angular& w, double dt) {

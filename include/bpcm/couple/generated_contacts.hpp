@@ -14,14 +14,23 @@
 /// one cluster start stress-free (bonded or not): loading them with A_c σ n as well would give
 /// every particle a net force of order A_c |σ|, as their normals do not close around it, and
 /// throw the cluster apart.
+///
+/// Energy. The preloaded springs store F_n²/2k_n + |F_t|²/2k_t. Where they are softer than the
+/// element, the forces σ n |side| would store more than the element's strain energy V ½σ:C⁻¹:σ
+/// and replacement would make energy; the element's tractions are then scaled by one factor so
+/// that its contacts store exactly its strain energy (the side-by-side balance is kept, each side
+/// passes the same fraction of σ n |side|).
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <limits>
 #include <span>
 #include <utility>
 #include <vector>
 
 #include "bpcm/core/concepts.hpp"
+#include "bpcm/core/error.hpp"
 #include "bpcm/core/types.hpp"
 #include "bpcm/core/voigt.hpp"
 #include "bpcm/couple/replacement.hpp"
@@ -30,6 +39,13 @@
 #include "bpcm/solve/particle_phase.hpp"
 
 namespace bpcm {
+
+/// How the first contacts of generated particles are bonded.
+enum class first_contact_bonds : std::uint8_t {
+  none,            ///< not at all: they start as frictional contacts
+  contact_table,   ///< with the contact table's T0 and C0 (the law's bonded_state(p))
+  failed_element,  ///< with the failed element's tensile strength and cohesion
+};
 
 /// The contacts of generated particles found by one detection, in key order, with pointers to
 /// their states, and the Eq. 30 initialisation of them.
@@ -51,6 +67,14 @@ struct generated_contacts {
     return stress_of(stresses, p) != nullptr;
   }
 
+  /// Spring energy F_n²/2k_n + |F_t|²/2k_t of a contact force t across the plane of normal n.
+  template <class Stiffness>
+  static double spring_energy(const vec<D>& t, const vec<D>& n, const Stiffness& k) {
+    const double fn = t.dot(n);
+    const double ft2 = (t - fn * n).squaredNorm();
+    return 0.5 * fn * fn / k.normal + (k.tangential > 0.0 ? 0.5 * ft2 / k.tangential : 0.0);
+  }
+
   /// The side (local facet, opposite that node) of an element that point p lies nearest to,
   /// measured outwards from its plane.
   static index crossed_side(const element_snapshot<D>& snap, const vec<D>& p) {
@@ -63,15 +87,18 @@ struct generated_contacts {
     return best;
   }
 
-  /// Bonds (when the law bonds and `bond_new_contacts`) and preloads the contacts: `origin[p]`
-  /// is the element particle p came from, `snapshot_of(e)` the element's geometry,
-  /// `params_of(c)` and `kinematics(c)` a contact's parameters and kinematics (for its area and
-  /// stiffness), and `book(e, energy)` receives the spring energy F²/2k put into the contacts of
-  /// element e's particles.
-  template <class Snapshot, class Params, class Kinematics, class Book>
+  /// Bonds (when the law bonds, as `bonds` says) and preloads the contacts: `origin[p]` is the
+  /// element particle p came from, `snapshot_of(e)` the element's geometry, `params_of(c)` and
+  /// `kinematics(c)` a contact's parameters and kinematics (for its area and stiffness),
+  /// `strain_energy(e)` the strain energy element e had (the most its preload may store),
+  /// `strength_of(e)` its (tensile strength, cohesion) when it failed, and `book(e, energy)`
+  /// receives the spring energy F²/2k put into the contacts of element e's particles.
+  template <class Snapshot, class Params, class Kinematics, class StrainEnergy, class Strength,
+            class Book>
   void initialise(const stress_list& stresses, std::span<const index> origin,
-                  bool bond_new_contacts, Snapshot&& snapshot_of, Params&& params_of,
-                  Kinematics&& kinematics, Book&& book) {
+                  first_contact_bonds bonds, Snapshot&& snapshot_of, Params&& params_of,
+                  Kinematics&& kinematics, StrainEnergy&& strain_energy, Strength&& strength_of,
+                  Book&& book) {
     const auto stress_of = [&](index p) { return generated_contacts::stress_of(stresses, p); };
     // One record per (contact, generated side) that crosses the element's boundary.
     struct crossing {
@@ -86,8 +113,27 @@ struct generated_contacts {
       const bool pair = c.key.kind == contact_kind::particle_particle;
       const voigt* sa = stress_of(c.key.a);
       const voigt* sb = pair ? stress_of(c.key.b) : nullptr;
-      if constexpr (bonding_contact_law<Law, D>)
-        if (bond_new_contacts) *states[i] = Law::template bonded_state<D>(params_of(c));
+      if constexpr (bonding_contact_law<Law, D>) {
+        if (bonds == first_contact_bonds::contact_table) {
+          *states[i] = Law::template bonded_state<D>(params_of(c));
+        } else if (bonds == first_contact_bonds::failed_element) {
+          // The weaker of the failed elements on either side (a particle from elsewhere or a
+          // block facet adds none: the element's failure is what the contact inherits).
+          double tensile = std::numeric_limits<double>::infinity(), cohesion = tensile;
+          for (const auto& [p, s] : {std::pair{c.key.a, sa}, std::pair{c.key.b, sb}})
+            if (s) {
+              const auto [t, co] = strength_of(origin[p]);
+              tensile = std::min(tensile, t), cohesion = std::min(cohesion, co);
+            }
+          if constexpr (requires { Law::template bonded_state<D>(params_of(c), 0.0, 0.0); }) {
+            *states[i] = Law::template bonded_state<D>(params_of(c), tensile, cohesion);
+          } else {
+            fail(
+                "model: bond_strength = failed_element needs a contact law with "
+                "bonded_state(params, tensile, cohesion)");
+          }
+        }
+      }
       const bool internal = sa && sb && origin[c.key.a] == origin[c.key.b];
       if (internal) continue;
       const double area = equivalent_area<D>(kinematics(c));
@@ -111,6 +157,46 @@ struct generated_contacts {
       auto total_of = [&](index side) {
         return std::lower_bound(total.begin(), total.end(), std::pair{side, -1.0})->second;
       };
+      // Each record's traction −(A_c/ΣA_c) |side| σ n (the force on body 2 across the contact
+      // plane of normal n, body 1 → body 2) and, per element, the spring energy its records
+      // would store at full traction (a contact of n records counts 1/n of each).
+      std::vector<vec<D>> traction_of(crossings.size());
+      std::vector<std::pair<index, double>> energy_at_full;  // (element, energy)
+      for (std::size_t r = 0; r < crossings.size();) {
+        const std::size_t i = crossings[r].contact;
+        const active_contact<D>& c = contacts[i];
+        const auto k = Law::template stiffness<D>(params_of(c), kinematics(c));
+        const std::size_t first_record = r;
+        for (; r < crossings.size() && crossings[r].contact == i; ++r) {
+          const crossing& x = crossings[r];
+          const index e = x.side / (D + 1);
+          const double side = snapshot_of(e).facet_measure(static_cast<int>(x.side % (D + 1)));
+          traction_of[r] = -x.area / total_of(x.side) * side * traction<D>(*x.stress, c.normal);
+        }
+        for (std::size_t x = first_record; x < r; ++x)
+          energy_at_full.push_back(
+              {crossings[x].side / (D + 1),
+               spring_energy(traction_of[x], c.normal, k) / static_cast<double>(r - first_record)});
+      }
+      // The preload may store no more than the element's strain energy: where the contact springs
+      // are softer than the element, the same forces would store more energy than the element had
+      // (replacement would create energy), and the element's tractions are scaled down by
+      // √(U_e / E_e). Σ E over the contacts then stays below Σ U_e, also for a contact shared by
+      // two elements (its energy is convex in the mean of its records' tractions).
+      std::sort(energy_at_full.begin(), energy_at_full.end());
+      std::vector<std::pair<index, double>> scale;  // (element, factor)
+      for (const auto& [e, energy] : energy_at_full)
+        if (!scale.empty() && scale.back().first == e)
+          scale.back().second += energy;
+        else
+          scale.push_back({e, energy});
+      for (auto& [e, energy] : scale) {
+        const double limit = strain_energy(e);
+        energy = energy > limit ? std::sqrt(std::max(limit, 0.0) / energy) : 1.0;
+      }
+      auto scale_of = [&](index e) {
+        return std::lower_bound(scale.begin(), scale.end(), std::pair{e, -1.0})->second;
+      };
       // A contact between particles of two elements replaced together takes the mean of the
       // two sides' tractions; records of one contact are adjacent.
       for (std::size_t r = 0; r < crossings.size();) {
@@ -119,24 +205,15 @@ struct generated_contacts {
         vec<D> t = vec<D>::Zero();
         int n = 0;
         const std::size_t first_record = r;
-        for (; r < crossings.size() && crossings[r].contact == i; ++r, ++n) {
-          const crossing& x = crossings[r];
-          const index e = x.side / (D + 1);
-          const double side = snapshot_of(e).facet_measure(static_cast<int>(x.side % (D + 1)));
-          // Force on body 2 across the contact plane of normal n (body 1 → body 2): −A σ n.
-          t -= x.area / total_of(x.side) * side * traction<D>(*x.stress, c.normal);
-        }
+        for (; r < crossings.size() && crossings[r].contact == i; ++r, ++n)
+          t += scale_of(crossings[r].side / (D + 1)) * traction_of[r];
         t /= n;
         const double fn = t.dot(c.normal);  // positive in compression
         Law::template preload<D>(*states[i], fn, (t - fn * c.normal).eval());
-        {
-          const auto k = Law::template stiffness<D>(params_of(c), kinematics(c));
-          const double ft2 = (t - fn * c.normal).squaredNorm();
-          const double energy =
-              0.5 * fn * fn / k.normal + (k.tangential > 0.0 ? 0.5 * ft2 / k.tangential : 0.0);
-          for (std::size_t x = first_record; x < r; ++x)
-            book(crossings[x].side / (D + 1), energy / n);
-        }
+        const double energy =
+            spring_energy(t, c.normal, Law::template stiffness<D>(params_of(c), kinematics(c)));
+        for (std::size_t x = first_record; x < r; ++x)
+          book(crossings[x].side / (D + 1), energy / n);
       }
     }
   }

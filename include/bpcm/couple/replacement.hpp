@@ -11,15 +11,31 @@
 ///   of Eq. 22 with a given coefficient of variation, separated by a few relaxation sweeps so that
 ///   they overlap little, masses by Eq. 23 so the cluster weighs exactly what the element did.
 ///
-/// Momentum. The element's lumped mass leaves its nodes, each node taking m_e/(D+1) with its
-/// velocity, so the momentum removed is m_e·v(centroid). A single particle at the centroid with
-/// v = Σ N_j v_j (Eq. 29) carries exactly that. A cluster's mass centre differs slightly from the
-/// centroid before a final uniform shift puts it there; the cluster gets Eq. 29 plus one uniform
-/// correction that makes Σ m_i v_i equal m_e·v(centroid) to round-off. The spin of a single
-/// particle is chosen so that the angular momentum the nodes carried about the centroid, Σ_j
-/// (m_e/(D+1)) (x_j − x_c) × (v_j − v_c), is kept: total angular momentum is then conserved
-/// exactly. Cluster particles spin with the element's rigid rotation rate, the skew part of the
-/// velocity gradient.
+/// Momentum and energy. The element's lumped mass leaves its nodes, each node taking m_e/(D+1)
+/// with its velocity: the momentum removed is m_e·v(centroid), the kinetic energy removed the
+/// lumped K_l = Σ_j ½ (m_e/(D+1)) |v_j|². Both policies keep the linear momentum exactly and
+/// create no kinetic energy:
+/// * the element's velocity field is linear, v(x) = v_c + ∇v (x − c), and its kinetic energy with
+///   the element's true (consistent) mass distribution is K_c = ½ Σ_ij M_ij v_i·v_j with
+///   M_ij = m_e (1 + δ_ij)/((D+1)(D+2)) (`consistent_kinetic_energy`). K_c ≤ K_l: the lumped
+///   masses carry D + 2 times the element's true second moment about the centroid, so of the
+///   energy of its rotation and deformation rates only 1/(D+2) is real (a rigidly spinning tri3
+///   has ¼ of its lumped spin energy, a tet4 ⅕). K_l − K_c is a property of mass lumping, not of
+///   replacement; the model books it apart (model::replacement_record::kinetic_lumping);
+/// * the particles take Eq. 29's velocity at their centres and the element's rigid rotation rate
+///   ω, the skew part of ∇v (the kinematic reading of Eq. 29); if their kinetic energy would then
+///   exceed K_c, their velocities relative to v_c and their spins are scaled by one factor so
+///   that it equals K_c (`limit_kinetic_energy`).
+/// A single particle therefore keeps the translation energy ½ m_e |v_c|² and spins with the
+/// element; the deformation rate's energy is lost, and of the element's spin angular momentum it
+/// keeps the ratio of the inscribed ball's inertia to the element's (½ for an equilateral
+/// triangle, ⅓ for a regular tetrahedron): keeping all of it with that smaller inertia would spin
+/// the particle 8× (regular tri3) to 15× (regular tet4) faster than the element, more in slender
+/// ones, and multiply the element's kinetic energy (11× for
+/// a tri3 and 22× for a tet4 translating and spinning at 10 rad/s). A cluster samples the
+/// element's velocity field at its particles and keeps close to K_c and to the consistent angular
+/// momentum; the cap acts where its centres and its particles' own spins sample more inertia than
+/// the element has.
 
 #include <algorithm>
 #include <array>
@@ -27,6 +43,7 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -89,6 +106,22 @@ struct element_snapshot {
       return 0.5 * vec<3>(g(2, 1) - g(1, 2), g(0, 2) - g(2, 0), g(1, 0) - g(0, 1));
     }
   }
+  /// Kinetic energy of the lumped nodal masses m/(D+1): what leaves the nodes at replacement.
+  double lumped_kinetic_energy() const {
+    double k = 0.0;
+    for (const auto& u : v) k += u.squaredNorm();
+    return 0.5 * mass / (D + 1) * k;
+  }
+  /// Kinetic energy of the element's linear velocity field with its true mass distribution,
+  /// ½ Σ_ij M_ij v_i·v_j with the consistent mass M_ij = m (1 + δ_ij)/((D+1)(D+2)). It is never
+  /// above the lumped value (Cauchy–Schwarz: |Σ v_j|² ≤ (D+1) Σ |v_j|²) and equals it for a
+  /// translation.
+  double consistent_kinetic_energy() const {
+    double k = 0.0;
+    vec<D> sum = vec<D>::Zero();
+    for (const auto& u : v) k += u.squaredNorm(), sum += u;
+    return 0.5 * mass / ((D + 1) * (D + 2)) * (k + sum.squaredNorm());
+  }
   /// Unit outward normal and plane offset of facet f (opposite node f): n·y = offset on it.
   std::pair<vec<D>, double> facet_plane(int f) const {
     std::array<vec<D>, D> c;
@@ -146,6 +179,35 @@ void check_snapshot(const element_snapshot<D>& e) {
   require(e.measure() > 0.0, "replacement: element ", e.element,
           " is degenerate or inverted (measure ", e.measure(), ")");
 }
+
+/// Kinetic energy of spawned particles, ½ m |v|² + ½ I ω² with I = inertia_factor m r².
+template <int D>
+double kinetic_energy(std::span<const spawned_particle<D>> ps) {
+  double k = 0.0;
+  for (const auto& p : ps)
+    k += 0.5 * p.mass *
+         (p.v.squaredNorm() +
+          dimension<D>::inertia_factor * p.radius * p.radius * dimension<D>::squared_norm(p.omega));
+  return k;
+}
+
+/// Scales the particles' velocities relative to `vc` and their spins by one factor, if needed,
+/// so that their kinetic energy does not exceed `limit`; their momentum is kept when their
+/// mass-weighted mean velocity is `vc` (the relative velocities then sum to zero).
+template <int D>
+void limit_kinetic_energy(std::span<spawned_particle<D>> ps, const vec<D>& vc, double limit) {
+  double mass = 0.0;
+  for (const auto& p : ps) mass += p.mass;
+  const double translation = 0.5 * mass * vc.squaredNorm();
+  const double relative = kinetic_energy<D>(ps) - translation;
+  const double room = std::max(limit - translation, 0.0);
+  if (relative <= room) return;
+  const double s = std::sqrt(room / relative);
+  for (auto& p : ps) {
+    p.v = vc + s * (p.v - vc);
+    p.omega = s * p.omega;
+  }
+}
 }  // namespace detail
 
 /// One inscribed particle per failed element.
@@ -159,12 +221,10 @@ struct single_particle {
     const vec<D> c = e.centroid();
     const double r = e.inner_distance(c);  // the shortest distance to the sides
     const vec<D> vc = e.velocity_at(c);
-    // Spin that keeps the nodes' angular momentum about the centroid (see the file comment).
-    const double share = e.mass / (D + 1);
-    angular<D> l = dimension<D>::zero_angular();
-    for (int j = 0; j <= D; ++j) l += share * dimension<D>::torque(e.x[j] - c, e.v[j] - vc);
-    const double inertia = dimension<D>::inertia_factor * e.mass * r * r;
-    out.push_back({c, r, e.mass, vc, l / inertia, e.stress, e.element});
+    // Eq. 29's velocity and the element's rotation rate, within the element's true kinetic
+    // energy (see the file comment).
+    out.push_back({c, r, e.mass, vc, e.spin(), e.stress, e.element});
+    detail::limit_kinetic_energy<D>(std::span(out).last(1), vc, e.consistent_kinetic_energy());
   }
 };
 
@@ -262,6 +322,8 @@ struct random_cluster {
     }
     const vec<D> correction = v_centroid - momentum / e.mass;
     for (std::size_t i = first; i < out.size(); ++i) out[i].v += correction;
+    detail::limit_kinetic_energy<D>(std::span(out).subspan(first), v_centroid,
+                                    e.consistent_kinetic_energy());
   }
 };
 

@@ -52,7 +52,7 @@ namespace bpcm {
 
 // 2: the extras section; 3: replacement records carry their preload energy; 7: the contact
 // states of both laws carry their dashpot credit.
-inline constexpr std::uint32_t checkpoint_version = 7;
+inline constexpr std::uint32_t checkpoint_version = 8;
 inline constexpr std::size_t checkpoint_header_size = 32;
 
 namespace detail {
@@ -398,7 +398,8 @@ struct checkpoint_access {
     at = r.position();
     r.get(settings, "model settings"), r.get(generation, "generation parameters");
     r.check(flag_byte(settings.lock_rotation) && flag_byte(settings.replacement) &&
-                flag_byte(settings.bond_new_contacts),
+                flag_byte(settings.bond_new_contacts) &&
+                static_cast<std::uint8_t>(settings.bond_strength) <= 1,
             at, "a model setting flag is not 0 or 1");
     at = r.position();
     r.get(rng_text, "random engine state");

@@ -199,6 +199,14 @@ struct brittle_mohr_coulomb {
     s.cohesion = p.cohesion;
     return s;
   }
+  /// A bond with the given strengths (a replaced element's own, model_settings::bond_strength).
+  template <int D>
+  static state<D> bonded_state(const params&, double tensile, double cohesion) {
+    state<D> s;
+    s.tensile = tensile;
+    s.cohesion = cohesion;
+    return s;
+  }
 
   /// Starts a contact with a given elastic normal force `fn` (positive in compression) and shear
   /// force `fs` on body 2: the forces a generated particle inherits from the element's stress

@@ -4,6 +4,7 @@
 /// Δσ = 2G Δε + (K − 2G/3) Δθ δ, with Δθ = tr Δε (Voigt-6, engineering shear).
 
 #include <cmath>
+#include <concepts>
 
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/voigt.hpp"
@@ -42,6 +43,39 @@ struct elastic_moduli {
         a2_trace + 2.0 * shear * de[2], shear * de[3], shear * de[4], shear * de[5];
     return ds;
   }
+
+  /// Elastic (complementary) energy density ½ σ : C⁻¹ : σ = ½ (p²/K + s:s / 2G), s the deviator
+  /// (Voigt shear slots counted twice).
+  double complementary_energy_density(const voigt& s) const {
+    const double p = (s[0] + s[1] + s[2]) / 3.0;
+    const double d0 = s[0] - p, d1 = s[1] - p, d2 = s[2] - p;
+    const double ss = d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5]);
+    return 0.5 * (p * p / bulk + ss / (2.0 * shear));
+  }
 };
+
+namespace detail {
+/// Block-law parameters that state their elastic moduli, as `elastic` (linear_elastic) or
+/// `input.elastic` (mohr_coulomb_softening).
+template <class P>
+concept states_elastic_moduli = requires(const P& p) {
+  { p.elastic } -> std::convertible_to<const elastic_moduli&>;
+}
+|| requires(const P& p) {
+  { p.input.elastic } -> std::convertible_to<const elastic_moduli&>;
+};
+
+/// The elastic moduli of a block law's parameters.
+template <class P>
+const elastic_moduli& elastic_moduli_of(const P& p) {
+  if constexpr (requires { p.elastic; }) {
+    return p.elastic;
+  } else {
+    static_assert(
+        requires { p.input.elastic; }, "bpcm: the block law's parameters state no elastic moduli");
+    return p.input.elastic;
+  }
+}
+}  // namespace detail
 
 }  // namespace bpcm

@@ -27,7 +27,9 @@
 /// its nodes with their kinetic and potential energy and reappears in the particles with the
 /// Eq. 29 velocities at the particles' centres (`replacement_kinetic`, `replacement_potential`:
 /// nonzero where the generation policy does not keep the element's kinetic energy or mass
-/// centre). The budget measures the state terms of the step
+/// centre; `replacement_lumping` is the part of the kinetic change that the lumped nodal masses
+/// carried beyond the element's true mass distribution, model::replacement_record::
+/// kinetic_lumping). The budget measures the state terms of the step
 /// twice, as they were before the step's replacements (the nodal masses, live elements and
 /// particles of the previous call) and after, and books the difference as `replacement` (the
 /// change of K + U + P by replacement, negative when energy is released). The work of a step
@@ -67,26 +69,6 @@
 namespace bpcm {
 
 namespace detail {
-/// The elastic moduli of a block law's parameters (linear_elastic or mohr_coulomb_softening).
-template <class P>
-const elastic_moduli& elastic_moduli_of(const P& p) {
-  if constexpr (requires { p.elastic; }) {
-    return p.elastic;
-  } else {
-    static_assert(
-        requires { p.input.elastic; }, "bpcm: energy_budget needs the block law's elastic moduli");
-    return p.input.elastic;
-  }
-}
-
-/// ½ σ : C⁻¹ : σ = ½ (p²/K + s:s / 2G), s the deviator (Voigt shear slots counted twice).
-inline double complementary_energy_density(const voigt& s, const elastic_moduli& e) {
-  const double p = (s[0] + s[1] + s[2]) / 3.0;
-  const double d0 = s[0] - p, d1 = s[1] - p, d2 = s[2] - p;
-  const double ss = d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5]);
-  return 0.5 * (p * p / e.bulk + ss / (2.0 * e.shear));
-}
-
 template <int D>
 double dot_angular(const angular<D>& a, const angular<D>& b) {
   if constexpr (D == 2) {
@@ -112,8 +94,12 @@ struct energy_row {
   double replacement = 0.0;            ///< change of K + U + P by replacements
   double replacement_kinetic = 0.0;    ///< the part of `replacement` that is K
   double replacement_potential = 0.0;  ///< the part of `replacement` that is P
-  double preload = 0.0;                ///< spring energy the Eq. 30 preload put into contacts
-  double step_change = 0.0;            ///< shift of the midpoint potential at changes of Δt
+  /// The part of `replacement_kinetic` that is mass lumping, Σ (K_c − K_l) ≤ 0 over the replaced
+  /// elements: their lumped nodal masses carried more kinetic energy of rotation and deformation
+  /// than their true mass distribution has (couple/replacement.hpp).
+  double replacement_lumping = 0.0;
+  double preload = 0.0;      ///< spring energy the Eq. 30 preload put into contacts
+  double step_change = 0.0;  ///< shift of the midpoint potential at changes of Δt
 
   double mechanical() const { return kinetic_translation + kinetic_rotation + strain + potential; }
   /// K + U + P plus what contacts, damping and block plasticity took (supports' work aside).
@@ -125,7 +111,7 @@ struct energy_row {
     out << "time,step,kinetic_translation,kinetic_rotation,strain,potential,work_internal,"
            "work_contacts,work_damping,work_supports,block_dissipation,residual,"
            "replaced_strain,replacement,replacement_kinetic,replacement_potential,"
-           "preload,step_change,work_viscous\n";
+           "preload,step_change,work_viscous,replacement_lumping\n";
   }
   void write(std::ostream& out) const {
     out << time << ',' << step << ',' << kinetic_translation << ',' << kinetic_rotation << ','
@@ -133,7 +119,7 @@ struct energy_row {
         << work_damping << ',' << work_supports << ',' << block_dissipation << ',' << residual
         << ',' << replaced_strain << ',' << replacement << ',' << replacement_kinetic << ','
         << replacement_potential << ',' << preload << ',' << step_change << ',' << work_viscous
-        << '\n';
+        << ',' << replacement_lumping << '\n';
   }
 };
 
@@ -253,6 +239,8 @@ class energy_budget {
       r.replacement_kinetic += now.kinetic_translation + now.kinetic_rotation -
                                before.kinetic_translation - before.kinetic_rotation;
       r.replacement_potential += now.potential - before.potential;
+      for (std::size_t k = static_cast<std::size_t>(replacements_); k < m.replacements.size(); ++k)
+        r.replacement_lumping += m.replacements[k].kinetic_lumping;
     }
     r.kinetic_translation = now.kinetic_translation;
     r.kinetic_rotation = now.kinetic_rotation;
@@ -315,17 +303,12 @@ class energy_budget {
     }
     for (index e = 0; e < el.size(); ++e) {
       if (!alive[e]) continue;
-      // The stored stress belongs to x^{n+1}'s predecessor x^n (it was updated with v^{n−½});
-      // half the elastic increment of the next step, from v^{n+½} on x^{n+½} as the step takes
-      // it, brings it to x^{n+½}, where the kinetic and potential terms are taken. A replaced
-      // element keeps its last stress.
-      const auto& mod = detail::elastic_moduli_of(m.blocks.material_of(e).law);
+      // At x^{n+½} (block/element_kinematics.hpp); a replaced element keeps its last stress.
       const typename E::coordinates x = m.blocks.coordinates(e);
       std::array<vec<D>, E::nodes> v;
       for (int k = 0; k < E::nodes; ++k) v[k] = velocity[el.nodes[e][k]];
-      const mat<D> l = midstep_velocity_gradient<E>(E::shape_gradients(x), v, dt);
-      const voigt mid = el.stress[e] + 0.5 * mod.stress_increment(strain_increment<D>(l, dt));
-      s.strain += E::signed_measure(x) * detail::complementary_energy_density(mid, mod);
+      s.strain += midstep_strain_energy<E>(
+          x, v, el.stress[e], detail::elastic_moduli_of(m.blocks.material_of(e).law), dt);
     }
     return s;
   }

@@ -87,6 +87,18 @@ struct damping_of<C> {
 };
 }  // namespace detail
 
+/// The strength that the bonded first contacts of a replaced element's particles start with
+/// (docs/coupling.md §1, "What is inherited").
+enum class inherited_strength : std::uint8_t {
+  /// T0 and C0 of the contact table for the pair's materials: the strength of the block's
+  /// material, which the paper's contacts inherit (§3.3); the default.
+  contact_table,
+  /// The failed element's own tensile strength and cohesion when it was replaced (the smaller of
+  /// two elements' for a contact between their particles): one of them is zero, so the mode the
+  /// element failed in starts broken.
+  failed_element,
+};
+
 /// Run-time settings of a model (the policies are compile-time).
 struct model_settings {
   double contact_tolerance = 0.0;    ///< paper Eq. 2
@@ -106,7 +118,8 @@ struct model_settings {
   bool lock_rotation = false;     ///< particles translate only
   bool replacement = true;        ///< delete failed elements and generate particles
   bool bond_new_contacts = true;  ///< first contacts of generated particles are bonded
-  int retime_interval = 100;      ///< steps between re-estimates of the stable step
+  inherited_strength bond_strength = inherited_strength::contact_table;  ///< of those bonds
+  int retime_interval = 100;  ///< steps between re-estimates of the stable step
 };
 
 /// What one replacement did (for monitors and tests).
@@ -119,6 +132,11 @@ struct replacement_record {
   /// (a contact between two elements replaced together counts half for each); set when the
   /// contacts are found, at the next step's detection (solve/energy.hpp books it).
   double preload_energy = 0.0;
+  /// The element's strain energy V ½ σ:C⁻¹:σ when replaced: the most its preload may store.
+  double strain_energy = 0.0;
+  /// K_c − K_l ≤ 0: the part of the element's lumped kinetic energy that its true mass
+  /// distribution does not have (couple/replacement.hpp); booked as `replacement_lumping`.
+  double kinetic_lumping = 0.0;
 };
 
 template <class Config>
@@ -391,7 +409,14 @@ class model {
         blocks.nodes.prescribe(n, vec<D>::Zero());
       }
     }
-    replacements.push_back({time, e, first, static_cast<index>(spawned_.size()), 0.0});
+    // The strain energy as the energy budget measures it (at x^{n+½}); without elastic moduli
+    // the law states none, and the preload is not bounded.
+    double strain_energy = std::numeric_limits<double>::infinity();
+    if constexpr (detail::states_elastic_moduli<typename block_law_type::params>)
+      strain_energy = midstep_strain_energy<element_type>(
+          blocks.coordinates(e), snap.v, snap.stress, detail::elastic_moduli_of(material.law), dt_);
+    replacements.push_back({time, e, first, static_cast<index>(spawned_.size()), 0.0, strain_energy,
+                            snap.consistent_kinetic_energy() - snap.lumped_kinetic_energy()});
     topology_changed_ = true;
   }
 
@@ -545,6 +570,14 @@ class model {
     require(settings.particles_per_chunk > 0, "model: particles_per_chunk must be > 0, got ",
             settings.particles_per_chunk);
     phase_.particles_per_chunk = settings.particles_per_chunk;
+    if (settings.bond_strength == inherited_strength::failed_element) {
+      constexpr bool takes_strength = requires(const params& p) {
+        contact_law_type::template bonded_state<D>(p, 0.0, 0.0);
+      };
+      require(takes_strength,
+              "model: bond_strength = failed_element needs a contact law with "
+              "bonded_state(params, tensile, cohesion)");
+    }
     semi_springs_.contact_tolerance = settings.contact_tolerance;
     semi_springs_.indent = settings.semi_spring_indent;
     semi_springs_.penalty = settings.block_penalty;
@@ -611,22 +644,31 @@ class model {
       g.states.push_back(&st);
     });
     g.initialise(
-        pending_stress_, particle_origin, settings.bond_new_contacts,
-        [this](index e) { return snapshot_of(e); },
+        pending_stress_, particle_origin, bonding(), [this](index e) { return snapshot_of(e); },
         [this](const particle_contact& c) -> const params& { return phase_.params_of(scene(), c); },
         [this](const particle_contact& c) { return phase_.kinematics(scene(), c, 0.0); },
-        [this](index e, double energy) { book_preload(e, energy); });
+        [this](index e) { return record_of(e).strain_energy; },
+        [this](index e) {
+          return std::pair{blocks.tensile_strength(e), blocks.cohesion(e)};
+        },
+        [this](index e, double energy) { record_of(e).preload_energy += energy; });
     pending_stress_.clear();
   }
 
-  /// Adds preload spring energy to the replacement record of element e (the latest ones first:
-  /// the contacts are preloaded at the detection after the replacement).
-  void book_preload(index e, double energy) {
+  /// How the first contacts of generated particles are bonded (model_settings).
+  first_contact_bonds bonding() const {
+    if (!settings.bond_new_contacts) return first_contact_bonds::none;
+    return settings.bond_strength == inherited_strength::failed_element
+               ? first_contact_bonds::failed_element
+               : first_contact_bonds::contact_table;
+  }
+
+  /// The replacement record of element e (the latest ones are searched first: the contacts are
+  /// preloaded at the detection after the replacement).
+  replacement_record& record_of(index e) {
     for (std::size_t k = replacements.size(); k-- > 0;)
-      if (replacements[k].element == e) {
-        replacements[k].preload_energy += energy;
-        return;
-      }
+      if (replacements[k].element == e) return replacements[k];
+    fail("model: element ", e, " has no replacement record");
   }
 
   /// The element's nodes and velocities now (its geometry for replacement and Eq. 30).
