@@ -197,3 +197,55 @@ TEST_CASE("bonding needs two existing, distinct particles and contact parameters
   CHECK_NOTHROW(sys.bond(1, 0));
   CHECK(sys.history().size() == 1);
 }
+
+namespace {
+/// Positions of a free bonded triangle of discs, spinning and vibrating, after `steps` steps of
+/// dt, or with `change`, steps/2 of dt and steps of dt/2 (the same end time).
+std::vector<vec<2>> bonded_triangle_run(double dt, int steps, bool change) {
+  bmc_system<2> sys;
+  contact_material m = bond_rock();
+  m.tensile = m.cohesion = 1e12;  // holds: no contact opens or closes
+  sys.set_contact(0, 0, brittle_mohr_coulomb::from(m));
+  const double s = 0.2;
+  sys.particles.add(vec<2>(0, 0), 0.1, 2500.0);
+  sys.particles.add(vec<2>(s, 0), 0.1, 2500.0);
+  sys.particles.add(vec<2>(0.5 * s, 0.5 * std::sqrt(3.0) * s), 0.1, 2500.0);
+  sys.bond(0, 1), sys.bond(1, 2), sys.bond(0, 2);
+  sys.particles.v[0] = vec<2>(-0.3, 0.1);
+  sys.particles.v[1] = vec<2>(0.2, -0.2);
+  sys.particles.v[2] = vec<2>(0.1, 0.4);
+  sys.particles.w[1] = 5.0;
+  sys.set_time_step(dt);
+  if (!change) {
+    for (int k = 0; k < steps; ++k) sys.step();
+  } else {
+    for (int k = 0; k < steps / 2; ++k) sys.step();
+    sys.set_time_step(0.5 * dt);
+    for (int k = 0; k < steps; ++k) sys.step();
+  }
+  return sys.particles.x;
+}
+}  // namespace
+
+TEST_CASE("dem_system: a run whose time step changes part-way is second-order accurate") {
+  // The variable-step central difference of dem_system::step_with (docs/theory.md §2.2).
+  bmc_system<2> probe;
+  probe.set_contact(0, 0, brittle_mohr_coulomb::from(bond_rock()));
+  probe.particles.add(vec<2>(0, 0), 0.1, 2500.0);
+  probe.particles.add(vec<2>(0.2, 0), 0.1, 2500.0);
+  probe.bond(0, 1);
+  const double dt = 0.25 * probe.critical_time_step();
+  std::array<double, 3> diff{};
+  for (int level = 0; level < 3; ++level) {
+    const double h = dt / (1 << level);
+    const int steps = 400 << level;
+    const auto a = bonded_triangle_run(h, steps, false), b = bonded_triangle_run(h, steps, true);
+    for (std::size_t i = 0; i < a.size(); ++i)
+      diff[level] = std::max(diff[level], (a[i] - b[i]).norm());
+  }
+  MESSAGE("dem_system step change against constant step: ", diff[0], ", ", diff[1], ", ", diff[2],
+          " m at dt, dt/2, dt/4: ratios ", diff[0] / diff[1], ", ", diff[1] / diff[2]);
+  CHECK(diff[0] > 0.0);
+  CHECK(diff[0] / diff[1] > 3.0);
+  CHECK(diff[1] / diff[2] > 3.0);
+}

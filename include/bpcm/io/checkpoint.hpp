@@ -293,7 +293,7 @@ struct checkpoint_access {
     rng << m.rng;  // the standard text form of the engine state
     w.put(rng.str());
     w.put(m.replacements), w.put(m.time), w.put(m.step_count);
-    w.put(m.gravity_), w.put(m.dt_), w.put(m.kick_), w.put(m.auto_step_);
+    w.put(m.gravity_), w.put(m.dt_), w.put(m.last_step_), w.put(m.auto_step_);
     const auto& table = m.phase_.table();
     w.put(m.topology_changed_), w.put(table.materials()), w.put(table.entries()),
         w.put(table.entries_set());
@@ -410,14 +410,17 @@ struct checkpoint_access {
       r.check(!in.fail(), at, "random engine state does not parse");
     }
     std::vector<replacement_record> replacements;
-    double time = 0.0, dt = 0.0, kick = 0.0;
+    double time = 0.0, dt = 0.0, last_step = 0.0;
     long long step_count = 0;
     vec<D> gravity;
     std::uint8_t auto_step = 1, topology_changed = 1;
     int materials = 0;
     r.get(replacements, "replacement records"), r.get(time, "time");
     r.get(step_count, "step count");
-    r.get(gravity, "gravity"), r.get(dt, "time step"), r.get(kick, "first-kick factor");
+    at = r.position();
+    r.get(gravity, "gravity"), r.get(dt, "time step"), r.get(last_step, "last step");
+    r.check(std::isfinite(dt) && dt >= 0.0 && std::isfinite(last_step) && last_step >= 0.0, at,
+            "time step ", dt, " or last step ", last_step, " is not a finite value >= 0");
     at = r.position();
     r.get(auto_step, "automatic step flag"), r.get(topology_changed, "topology flag");
     r.check(auto_step <= 1 && topology_changed <= 1, at, "step or topology flag is not 0 or 1");
@@ -514,7 +517,7 @@ struct checkpoint_access {
     m.step_count = step_count;
     m.gravity_ = gravity;
     m.dt_ = dt;
-    m.kick_ = kick;
+    m.last_step_ = last_step;
     m.auto_step_ = auto_step != 0;
     m.topology_changed_ = topology_changed != 0;
     m.phase_.table() =

@@ -153,9 +153,12 @@ class dem_system : public particle_phase<D, Law, BroadPhase> {
         this->rebuilds() % sort_every == 0)
       sort_particles();
     block_nodes.clear_forces();
-    this->forces(scene(), gravity, dt_, damp);
-    leapfrog_particles<D>(particles, dt_, damp, {lock_rotation, integrate_orientation}, kick_);
-    kick_ = 1.0;
+    // The variable-step central difference, as in model::step_with: the contact increments take
+    // the step of the motion just made, the kick the mean of the old and the new step.
+    this->forces(scene(), gravity, last_step_ > 0.0 ? last_step_ : dt_, damp);
+    leapfrog_particles<D>(particles, dt_, damp, {lock_rotation, integrate_orientation},
+                          0.5 * (last_step_ + dt_) / dt_);
+    last_step_ = dt_;
     for (index n = 0; n < block_nodes.size(); ++n) block_nodes.x[n] += dt_ * block_nodes.v[n];
     time += dt_;
   }
@@ -173,7 +176,7 @@ class dem_system : public particle_phase<D, Law, BroadPhase> {
       particles.v[i].setZero();
       particles.w[i] = dimension<D>::zero_angular();
     }
-    kick_ = 0.5;
+    last_step_ = 0.0;
   }
 
   /// Lets the particles settle into their contacts before the clock starts: `duration` seconds
@@ -218,7 +221,7 @@ class dem_system : public particle_phase<D, Law, BroadPhase> {
   }
 
   double dt_ = 0.0;
-  double kick_ = 0.5;  // the first step starts from rest
+  double last_step_ = 0.0;  // Δt of the last step; 0 from rest (the next kick is a half one)
   long sorts_ = 0;
   std::vector<index> ids_;  // see particle_ids()
   std::vector<std::array<index, D + 1>> cells_;

@@ -39,9 +39,11 @@
 /// (model::replacement_record::preload_energy): `preload` sums it; the contacts give it back as
 /// work later.
 ///
-/// The midpoint potential pairs exactly with the gravity work only at a constant step; the shift
-/// it takes when Δt changes, ½ Σ m g·v^{n−½} (Δt_new − Δt_old), is booked as `step_change`
-/// (replacement re-estimates the stable step, which small particles can cut by a factor 7).
+/// The work of a step is taken over its kick interval ½(Δt_old + Δt), as the variable-step
+/// leap-frog kicks (solve/model.hpp). The midpoint potential pairs exactly with the gravity work
+/// only at a constant step; the difference when Δt changes, −¼ Σ m g·(v^{n+½} − v^{n−½})
+/// (Δt − Δt_old), is booked as `step_change` (replacement re-estimates the stable step, which
+/// small particles can cut by a factor 7).
 ///
 /// The balance residual is ΔK + ΔU + ΔP − W_contacts − W_damping − W_supports − replacement −
 /// step_change: zero for elastic blocks (the strain energy is measured from the stresses,
@@ -159,8 +161,11 @@ class energy_budget {
       for (index i = 0; i < n.size(); ++i)
         if (n.fixed[i] != fixed_[i]) end_v_[i] = (n.x[i] - x_[i]) / dt;
     if (started_) {
-      // Work over the step just taken, with F^n and ½(v^{n−½} + v^{n+½}), and with the elements,
-      // nodal masses, supports and particles that took part in it (before its replacements).
+      // Work over the step just taken, with F^n, ½(v^{n−½} + v^{n+½}) and the kick interval
+      // ½(Δt_old + Δt) of the variable-step leap-frog (for which ΔK = F·v̄ of the interval
+      // exactly), and with the elements, nodal masses, supports and particles that took part in
+      // it (before its replacements).
+      const double kick = 0.5 * (dt_ + dt);
       std::vector<vec<D>> internal(static_cast<std::size_t>(n.size()), vec<D>::Zero());
       std::vector<vec<D>> viscous(static_cast<std::size_t>(n.size()), vec<D>::Zero());
       for (index e = 0; e < el.size(); ++e) {
@@ -176,13 +181,13 @@ class energy_budget {
         const auto f = internal_forces<E>(g, volume, el.stress[e]);
         for (int k = 0; k < E::nodes; ++k) internal[el.nodes[e][k]] += f.col(k);
         // The element viscosity acted with v^{n−½}, as in the step.
-        const voigt sv = m.blocks.viscous_stress_of(e, x, v, dt);
+        const voigt sv = m.blocks.viscous_stress_of(e, x, v, dt_);
         if (sv.isZero(0.0)) continue;
         const auto fv = internal_forces<E>(g, volume, sv);
         for (int k = 0; k < E::nodes; ++k) viscous[el.nodes[e][k]] += fv.col(k);
       }
       for (index i = 0; i < n.size(); ++i) {
-        const vec<D> vm = 0.5 * (v_[i] + end_v_[i]) * dt;
+        const vec<D> vm = 0.5 * (v_[i] + end_v_[i]) * kick;
         const vec<D> fg = mass_[i] * g;
         const vec<D> fc = n.f[i] - internal[i] - viscous[i] - fg;
         for (int k = 0; k < D; ++k) {
@@ -197,8 +202,8 @@ class energy_budget {
         }
       }
       for (index i = 0; i < static_cast<index>(pv_.size()); ++i) {
-        const vec<D> vm = 0.5 * (pv_[i] + p.v[i]) * dt;
-        const angular<D> wm = 0.5 * (pw_[i] + p.w[i]) * dt;
+        const vec<D> vm = 0.5 * (pv_[i] + p.v[i]) * kick;
+        const angular<D> wm = 0.5 * (pw_[i] + p.w[i]) * kick;
         const vec<D> fc = p.fixed[i] ? p.f[i] : (p.f[i] - p.m[i] * g).eval();
         r.work_contacts += fc.dot(vm) + detail::dot_angular<D>(p.torque[i], wm);
         if (p.fixed[i]) {
@@ -215,15 +220,16 @@ class energy_budget {
           }
         }
       }
-      // The midpoint potential pairs with the gravity work ½ m g·(v^{n−½} + v^{n+½}) Δt only at
-      // a constant step: when Δt changes (after a replacement, at the periodic re-estimate) it
-      // shifts by ½ Σ m g·v^{n−½} (Δt_new − Δt_old), energy that no force delivered.
+      // The midpoint potential, −m g·x^{n+½} with x^{n+½} = x^n + ½Δt v^{n+½}, pairs with the
+      // gravity work m g·½(v^{n−½} + v^{n+½}) ½(Δt_old + Δt) only at a constant step: when Δt
+      // changes (after a replacement, at the periodic re-estimate) the two differ by
+      // −¼ Σ m g·(v^{n+½} − v^{n−½}) (Δt − Δt_old), energy that no force delivered.
       if (dt != dt_) {
         double gv = 0.0;
-        for (index i = 0; i < n.size(); ++i) gv += mass_[i] * g.dot(v_[i]);
+        for (index i = 0; i < n.size(); ++i) gv += mass_[i] * g.dot(end_v_[i] - v_[i]);
         for (index i = 0; i < static_cast<index>(pv_.size()); ++i)
-          if (!p.fixed[i]) gv += p.m[i] * g.dot(pv_[i]);
-        r.step_change += 0.5 * gv * (dt - dt_);
+          if (!p.fixed[i]) gv += p.m[i] * g.dot(p.v[i] - pv_[i]);
+        r.step_change -= 0.25 * gv * (dt - dt_);
       }
     } else {
       preload0_ = preload_total;

@@ -300,18 +300,23 @@ class model {
         step_count % settings.retime_interval == 0)
       dt_ = stable_time_step();
     detect();
-    // 2. forces
+    // 2. forces. The variable-step central difference: the increments of the motion that
+    // brought x^n (element strains, contact springs) are v^{n−½} times the step that made it,
+    // Δt_old; the first step takes Δt, as if the initial velocities had acted over one step.
+    const double motion = last_step_ > 0.0 ? last_step_ : dt_;
     blocks.clear_forces();
-    blocks.add_internal_forces(dt_);
+    blocks.add_internal_forces(motion);
     blocks.add_gravity();
     // The particle phase sets every particle's force to its weight and adds all particle
     // contacts, with the replacement screen on the fresh ones (start_unloaded).
-    phase_.forces(scene(), gravity_, dt_, damp, replacement_screen{this});
-    semi_springs_.forces(block_scene_of(), phase_.table(), dt_, damp);
-    // 3. integrate (the first step from rest is a half kick, so s = at²/2 exactly)
-    leapfrog_nodes(blocks.nodes, damp, dt_, kick_);
-    leapfrog_particles<D>(particles, dt_, damp, settings.lock_rotation, kick_);
-    kick_ = 1.0;
+    phase_.forces(scene(), gravity_, motion, damp, replacement_screen{this});
+    semi_springs_.forces(block_scene_of(), phase_.table(), motion, damp);
+    // 3. integrate: v^{n+½} = v^{n−½} + ½(Δt_old + Δt) a^n, x^{n+1} = x^n + Δt v^{n+½}; from rest
+    // Δt_old = 0, a half kick, so s = at²/2 exactly.
+    const double kick = 0.5 * (last_step_ + dt_) / dt_;
+    leapfrog_nodes(blocks.nodes, damp, dt_, kick);
+    leapfrog_particles<D>(particles, dt_, damp, settings.lock_rotation, kick);
+    last_step_ = dt_;
     time += dt_;
     blocks.time = time;
     ++step_count;
@@ -343,7 +348,7 @@ class model {
       particles.v[i].setZero();
       particles.w[i] = dimension<D>::zero_angular();
     }
-    kick_ = 0.5;
+    last_step_ = 0.0;
   }
 
   /// Steps until `t_end`; after every step each observer is called as `obs(*this)`.
@@ -703,7 +708,9 @@ class model {
 
   vec<D> gravity_ = vec<D>::Zero();
   double dt_ = 0.0;
-  double kick_ = 0.5;  // the first step starts from rest: v^{½} = v^0 + ½Δt a^0
+  /// Δt of the step that brought the current positions; 0 from rest (the first step then kicks
+  /// v^{½} = v^0 + ½Δt a^0).
+  double last_step_ = 0.0;
   bool auto_step_ = true;
   bool topology_changed_ = true;
   particle_phase<D, contact_law_type, broad_phase_type> phase_;
