@@ -64,7 +64,24 @@ void patch_test(bpcm::simplex_mesh<E::dim> mesh) {
   const bpcm::mat<D> a_mid = a * (bpcm::mat<D>::Identity() - 0.5 * a).inverse();
   const bpcm::voigt strain = bpcm::strain_voigt(bpcm::embed3<D>(0.5 * (a_mid + a_mid.transpose())));
   const bpcm::voigt strain_end = bpcm::strain_voigt(bpcm::embed3<D>(0.5 * (a + a.transpose())));
-  const bpcm::voigt stress = rock().law.elastic.stress_increment(strain);
+  // The step adds the increment on the midpoint configuration and turns it the second half of
+  // the step's rotation, to the end configuration: by half the angle of the Cayley transform Q
+  // of ½W̃Δt (W̃ the skew part of Ã), taken here from Q's angle and axis.
+  const bpcm::voigt stress = [&] {
+    const bpcm::voigt mid = rock().law.elastic.stress_increment(strain);
+    const Eigen::Matrix3d w = bpcm::embed3<D>(0.5 * (a_mid - a_mid.transpose()));
+    const Eigen::Matrix3d q =
+        (Eigen::Matrix3d::Identity() - 0.5 * w).inverse() * (Eigen::Matrix3d::Identity() + 0.5 * w);
+    Eigen::AngleAxisd turn(q);
+    turn.angle() *= 0.5;
+    const Eigen::Matrix3d h = turn.toRotationMatrix();
+    Eigen::Matrix3d m;
+    m << mid[0], mid[5], mid[4], mid[5], mid[1], mid[3], mid[4], mid[3], mid[2];
+    const Eigen::Matrix3d r = h * m * h.transpose();
+    bpcm::voigt out;
+    out << r(0, 0), r(1, 1), r(2, 2), r(1, 2), r(0, 2), r(0, 1);
+    return out;
+  }();
   for (bpcm::index e = 0; e < sys.elements.size(); ++e) {
     const auto x = sys.coordinates(e);
     const auto g = E::shape_gradients(x);

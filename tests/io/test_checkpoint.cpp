@@ -82,7 +82,23 @@ std::filesystem::path scratch(const char* name) {
 }  // namespace
 
 TEST_CASE("N steps, checkpoint, restart, N steps is bit for bit 2N steps, through breaking") {
-  const int n = 150;
+  // N lies between the first and the last replacement of the scene's first 300 steps, so that
+  // both halves replace elements.
+  int first = -1, last = -1;
+  {
+    model<breaking_2d> probe = breaking_scene();
+    for (int s = 1; s <= 300; ++s) {
+      const auto before = probe.replacements.size();
+      probe.step();
+      if (probe.replacements.size() > before) {
+        if (first < 0) first = s;
+        last = s;
+      }
+    }
+  }
+  REQUIRE(first > 0);
+  REQUIRE(last > first);
+  const int n = (first + last) / 2;
   model<breaking_2d> a = breaking_scene();
   for (int s = 0; s < n; ++s) a.step();
   const auto replaced_at_n = a.replacements.size();

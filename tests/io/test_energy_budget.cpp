@@ -106,7 +106,7 @@ TEST_CASE(
 }
 
 TEST_CASE_TEMPLATE(
-    "a free elastic block spinning at 20 and 40 rad/s keeps its energy to 1e-3 over 1 s", T,
+    "a free elastic block spinning at 20 to 60 rad/s keeps its energy to 1e-3 over 1 s", T,
     std::integral_constant<int, 2>, std::integral_constant<int, 3>) {
   // A rigid rotation strains nothing: the velocity gradient of the step is taken on the midpoint
   // configuration (midstep_velocity_gradient), where it is skew for a rotation, and the stress is
@@ -114,7 +114,7 @@ TEST_CASE_TEMPLATE(
   // configuration and the first-order stress rotation the tri3 block gained 35 % of its energy at
   // 40 rad/s and the tet4 block 27 % (docs/theory.md §2.1).
   constexpr int D = T::value;
-  for (double omega : {20.0, 40.0}) {
+  for (double omega : {20.0, 40.0, 60.0}) {
     CAPTURE(omega);
     model<elastic_config<D>> m;
     m.settings.replacement = false;

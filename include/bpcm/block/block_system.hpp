@@ -206,10 +206,15 @@ class block_system {
     // The stress is worked on in a local value, read from the store by the rotation and stored
     // once: a copy of the stored vector followed by reads of its components straddled the
     // copy's two stores, which the processor cannot forward (a stall per element).
-    voigt stress = jaumann_rotated<D>(elements.stress[e], l, dt);
+    // The old stress turned half-way, to the midpoint configuration where the strain increment
+    // belongs, updated there, and turned the rest of the way (docs/theory.md §1.7): adding the
+    // midpoint increment to the stress turned all the way put it ½WΔt off its axes, a first-order
+    // error that pumped energy into a spinning stressed block (2D, 60 rad/s: +2.3 % in 1 s).
+    voigt stress = jaumann_half_rotated<D>(elements.stress[e], l, dt);
     const voigt de = strain_increment<D>(l, dt);
     const block_material<L>& mat = material_of(e);
     L::update(mat.law, elements.state[e], stress, de);
+    stress = jaumann_half_rotated<D>(stress, l, dt);
     elements.stress[e] = stress;
     if (mat.damping_ratio > 0.0 && dt > 0.0) {
       const double bm = viscous_modulus(mat.damping_ratio, L::p_wave_modulus(mat.law), mat.density,

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 
 #include <Eigen/LU>
@@ -69,6 +70,11 @@ voigt strain_increment(const mat<D>& l, double dt) {
   return de;
 }
 
+namespace detail {
+template <int D>
+voigt cayley_rotated(const voigt& old, const mat<D>& l, double s);
+}  // namespace detail
+
 /// Jaumann rotation of the old stress for large rotations (docs/theory.md §1.7 step 1), the
 /// objective rate σ̇ = Wσ − σW integrated with the rotation of Hughes & Winget (1980, Int. J.
 /// Numer. Methods Eng. 15:1862–1867): σ ← Q σ Qᵀ, Q = (I − ½WΔt)⁻¹(I + ½WΔt), W = skew(L).
@@ -81,11 +87,34 @@ voigt strain_increment(const mat<D>& l, double dt) {
 /// No branch on a zero spin: Q is then exactly I.
 template <int D>
 voigt jaumann_rotated(const voigt& old, const mat<D>& l, double dt) {
+  return detail::cayley_rotated<D>(old, l, 0.5 * dt);
+}
+
+/// The stress turned over half the step: the square root of jaumann_rotated's Q, the same axis
+/// and half the angle. With K = ½WΔt and k its axial vector, Q turns by 2 atan|k|, and the
+/// Cayley transform of K/(1 + √(1 + |k|²)) by atan|k| (tan(θ/2) = tan θ/(1 + √(1 + tan² θ))), so
+/// two half turns are exactly one. The element step turns the old stress half-way, adds the
+/// increment of the midpoint configuration there, and turns the sum the rest of the way
+/// (docs/theory.md §1.7).
+template <int D>
+voigt jaumann_half_rotated(const voigt& old, const mat<D>& l, double dt) {
+  double w2 = 0.25 * (l(0, 1) - l(1, 0)) * (l(0, 1) - l(1, 0));
+  if constexpr (D == 3)
+    w2 += 0.25 *
+          ((l(1, 2) - l(2, 1)) * (l(1, 2) - l(2, 1)) + (l(2, 0) - l(0, 2)) * (l(2, 0) - l(0, 2)));
+  const double k2 = w2 * 0.25 * dt * dt;  // |k|², k = ½WΔt
+  return detail::cayley_rotated<D>(old, l, 0.5 * dt / (1.0 + std::sqrt(1.0 + k2)));
+}
+
+namespace detail {
+/// σ ← Q σ Qᵀ with Q the Cayley transform (I − K)⁻¹(I + K) of K = W s (W = skew(l)).
+template <int D>
+voigt cayley_rotated(const voigt& old, const mat<D>& l, double s) {
   using namespace voigt_slot;
   voigt stress;
   const double a = 0.5 * (l(0, 1) - l(1, 0));  // W_xy
   if constexpr (D == 2) {
-    const double h = 0.5 * a * dt, d = 1.0 / (1.0 + h * h);
+    const double h = a * s, d = 1.0 / (1.0 + h * h);
     const double c1 = (1.0 - h * h) * d, s1 = 2.0 * h * d;    // cos φ, sin φ
     const double c2 = c1 * c1 - s1 * s1, s2 = 2.0 * s1 * c1;  // cos 2φ, sin 2φ
     const double mean = 0.5 * (old[xx] + old[yy]), half = 0.5 * (old[xx] - old[yy]);
@@ -103,7 +132,7 @@ voigt jaumann_rotated(const voigt& old, const mat<D>& l, double dt) {
     // closed form Q = (I − K)⁻¹(I + K) = I + 2(K + K²)/(1 + |k|²).
     // K = [[0, a, −c], [−a, 0, b], [c, −b, 0]] ½Δt has the axial vector k = −(b, c, a) ½Δt,
     // and K² = k kᵀ − |k|² I.
-    const double h = 0.5 * dt, kx = -b * h, ky = -c * h, kz = -a * h;
+    const double h = s, kx = -b * h, ky = -c * h, kz = -a * h;
     const double k2 = kx * kx + ky * ky + kz * kz, f = 2.0 / (1.0 + k2);
     Eigen::Matrix3d q;
     q << 1.0 + f * (kx * kx - k2), f * (a * h + kx * ky), f * (-c * h + kx * kz),
@@ -121,6 +150,7 @@ voigt jaumann_rotated(const voigt& old, const mat<D>& l, double dt) {
   }
   return stress;
 }
+}  // namespace detail
 
 /// In-place form of jaumann_rotated.
 template <int D>
