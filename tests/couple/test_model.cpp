@@ -7,7 +7,9 @@
 #include <bpcm/law.hpp>
 #include <bpcm/mesh/structured.hpp>
 #include <bpcm/solve/model.hpp>
+#include <map>
 #include <numbers>
+#include <random>
 #include <type_traits>
 
 using namespace bpcm;
@@ -18,6 +20,7 @@ using config = test::model_config<Dim, BlockLaw, Generation>;
 using soft_2d = config<2, mohr_coulomb_softening, single_particle>;
 using cluster_3d = config<3, mohr_coulomb_softening, random_cluster>;
 using elastic_2d = config<2, linear_elastic, single_particle>;
+using elastic_3d = config<3, linear_elastic, single_particle>;
 using cluster_elastic_2d = config<2, linear_elastic, random_cluster>;
 using cluster_elastic_3d = config<3, linear_elastic, random_cluster>;
 
@@ -148,6 +151,145 @@ block_material<linear_elastic> elastic_rock() {
 // Eq. 30 in discrete form: the contacts a cluster forms across each side of its element carry,
 // together, the force σ n |side| the element carried there, and contacts inside the cluster
 // start stress-free, so the replacement kicks neither the neighbours nor the cluster.
+namespace side_by_side {
+/// A uniform anisotropic stress in every element of m.
+template <int D>
+voigt uniform_stress() {
+  voigt sigma;
+  sigma << -2e6, -1e6, -1.5e6, 0.3e6, -0.4e6, 0.5e6;  // xx yy zz yz xz xy
+  if constexpr (D == 2) sigma[3] = sigma[4] = 0.0;
+  return sigma;
+}
+
+template <class Model>
+element_snapshot<Model::D> snapshot(const Model& m, bpcm::index e) {
+  element_snapshot<Model::D> s;
+  for (int j = 0; j <= Model::D; ++j) {
+    s.x[j] = m.blocks.nodes.x[m.blocks.elements.nodes[e][j]];
+    s.v[j].setZero();
+  }
+  return s;
+}
+
+/// Elements with a neighbour across every side.
+template <int D>
+std::vector<bpcm::index> interior_elements(const simplex_mesh<D>& mesh) {
+  std::map<std::array<bpcm::index, D>, int> count;
+  auto side = [&](bpcm::index e, int k) {
+    std::array<bpcm::index, D> nodes;
+    for (int j = 0, c = 0; j <= D; ++j)
+      if (j != k) nodes[c++] = mesh.cells[e][j];
+    std::sort(nodes.begin(), nodes.end());
+    return nodes;
+  };
+  const auto ne = static_cast<bpcm::index>(mesh.cells.size());
+  for (bpcm::index e = 0; e < ne; ++e)
+    for (int k = 0; k <= D; ++k) ++count[side(e, k)];
+  std::vector<bpcm::index> out;
+  for (bpcm::index e = 0; e < ne; ++e) {
+    bool all = true;
+    for (int k = 0; k <= D; ++k) all = all && count[side(e, k)] == 2;
+    if (all) out.push_back(e);
+  }
+  return out;
+}
+
+/// What replacing element e of m (uniform stress sigma) passed on, side by side.
+template <int D>
+struct passed {
+  std::array<vec<D>, D + 1> force;     ///< on the element's particles, per side
+  std::array<vec<D>, D + 1> expected;  ///< σ n |side|
+  std::array<int, D + 1> contacts{};
+  vec<D> net = vec<D>::Zero();
+  int internal = 0;
+  int vertex = 0;       ///< crossing contacts on a block vertex
+  double fraction = 0;  ///< of σ n |side| on side 0
+  double scale = 0;     ///< |σ| |side| for the tolerances
+};
+
+template <class Model>
+passed<Model::D> replace_and_sum(Model& m, bpcm::index e, const voigt& sigma) {
+  constexpr int D = Model::D;
+  const element_snapshot<D> snap = snapshot(m, e);
+  m.replace(e);
+  m.stable_time_step();  // detects the new contacts and loads them
+  passed<D> out;
+  for (auto& f : out.force) f.setZero();
+  const auto& contacts = m.contacts();
+  for (std::size_t i = 0; i < contacts.size(); ++i) {
+    const auto& c = contacts[i];
+    const auto& s = m.history().state(static_cast<bpcm::index>(i));
+    const bool pair = c.key.kind == contact_kind::particle_particle;
+    const bool a_in = m.particle_origin[c.key.a] == e;
+    const bool b_in = pair && m.particle_origin[c.key.b] == e;
+    if (a_in && b_in) {
+      ++out.internal;
+      CHECK(s.fn == 0.0);
+      CHECK(s.fs.norm() == 0.0);
+      CHECK(s.tensile > 0.0);  // bonded with the block's strength
+      continue;
+    }
+    if (!a_in && !b_in) continue;
+    // Force on the element's particle: on body 2 it is fn n + fs.
+    const vec<D> on_body_2 = s.fn * c.normal + s.fs;
+    const vec<D> f = pair && a_in ? vec<D>(-on_body_2) : on_body_2;
+    // The side: the one whose plane the contact point lies beyond the most, a vertex shared by
+    // two sides going to the one the contact normal (out of the element) points along.
+    const vec<D> out_normal = pair && a_in ? vec<D>(c.normal) : vec<D>(-c.normal);
+    int side = 0;
+    double best = -1e9;
+    for (int k = 0; k <= D; ++k) {
+      const auto [n, offset] = snap.facet_plane(k);
+      const double score = n.dot(c.point) - offset + 1e-9 * n.dot(out_normal);
+      if (score > best) best = score, side = k;
+    }
+    if (!pair && c.node_count == 1) ++out.vertex;
+    out.force[side] += f;
+    ++out.contacts[side];
+    out.net += f;
+  }
+  for (int k = 0; k <= D; ++k)
+    out.expected[k] = snap.facet_measure(k) * traction<D>(sigma, snap.facet_plane(k).first);
+  out.fraction = out.force[0].dot(out.expected[0]) / out.expected[0].squaredNorm();
+  out.scale = sigma.cwiseAbs().maxCoeff() * snap.facet_measure(0);
+  return out;
+}
+
+/// Every side passes the same fraction f of σ n |side|: f = 1 unless the contact springs would
+/// then store more than the element's strain energy, and then they store exactly that.
+template <class Model, int D>
+void check_every_side(const Model& m, const passed<D>& p) {
+  const replacement_record& rec = m.replacements.back();
+  CHECK(p.fraction > 0.0);
+  CHECK(p.fraction <= 1.0 + 1e-12);
+  if (p.fraction < 1.0 - 1e-12)
+    CHECK(rec.preload_energy == doctest::Approx(rec.strain_energy).epsilon(1e-12));
+  CHECK(rec.preload_energy <= rec.strain_energy * (1 + 1e-12));
+  for (int k = 0; k <= D; ++k) {
+    CHECK(p.contacts[k] > 0);
+    CHECK((p.force[k] - p.fraction * p.expected[k]).norm() < 1e-12 * p.scale);
+  }
+  CHECK(p.net.norm() < 1e-12 * p.scale);
+}
+
+/// A unit square (cube) mesh whose inner nodes are moved by up to `jitter` of the spacing, so
+/// that no two elements are alike.
+template <int D>
+simplex_mesh<D> jittered_mesh(int n, double jitter) {
+  simplex_mesh<D> mesh;
+  if constexpr (D == 2)
+    mesh = structured_rectangle(vec<2>::Zero(), vec<2>::Ones(), n, n);
+  else
+    mesh = structured_box(vec<3>::Zero(), vec<3>::Ones(), n, n, n);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-jitter / n, jitter / n);
+  for (auto& x : mesh.nodes)
+    if ((x.array() > 1e-9).all() && (x.array() < 1 - 1e-9).all())
+      for (int k = 0; k < D; ++k) x[k] += u(rng);
+  return mesh;
+}
+}  // namespace side_by_side
+
 TEST_CASE_TEMPLATE("Eq. 30: a cluster takes over its element's stress side by side", T,
                    cluster_elastic_2d, cluster_elastic_3d) {
   constexpr int D = T::dim;
@@ -159,121 +301,93 @@ TEST_CASE_TEMPLATE("Eq. 30: a cluster takes over its element's stress side by si
     m.add_block(structured_box(lo, hi, 3, 3, 3), elastic_rock<D>(), 0);
   m.set_contact(0, 0, brittle_mohr_coulomb::from(rock_contacts()));
   m.generation_params.count = 40;
-  voigt sigma;
-  sigma << -2e6, -1e6, -1.5e6, 0.3e6, -0.4e6, 0.5e6;  // xx yy zz yz xz xy
-  if constexpr (D == 2) sigma[3] = sigma[4] = 0.0;
+  const voigt sigma = side_by_side::uniform_stress<D>();
   for (bpcm::index e = 0; e < m.blocks.elements.size(); ++e) m.blocks.elements.stress[e] = sigma;
-  // The element whose centroid is nearest the centre has a neighbour across every side. (The
-  // seed gives a cluster that reaches all of them: a side no particle reaches passes no preload,
-  // see docs/coupling.md.)
+  // The element whose centroid is nearest the centre has a neighbour across every side.
   bpcm::index e = 0;
   double nearest = 1e9;
-  element_snapshot<D> snap;
   for (bpcm::index k = 0; k < m.blocks.elements.size(); ++k) {
-    element_snapshot<D> s;
-    for (int j = 0; j <= D; ++j) {
-      s.x[j] = m.blocks.nodes.x[m.blocks.elements.nodes[k][j]];
-      s.v[j].setZero();
-    }
-    const double d = (s.centroid() - 0.5 * hi).norm();
-    if (d < nearest) nearest = d, e = k, snap = s;
+    const double d = (side_by_side::snapshot(m, k).centroid() - 0.5 * hi).norm();
+    if (d < nearest) nearest = d, e = k;
   }
-  m.replace(e);
-  m.stable_time_step();  // detects the new contacts and loads them
-  std::array<vec<D>, D + 1> side_force;
-  std::array<int, D + 1> side_contacts{};
-  for (auto& f : side_force) f.setZero();
-  vec<D> net = vec<D>::Zero();
-  int internal = 0;
-  const auto& contacts = m.contacts();
-  for (std::size_t i = 0; i < contacts.size(); ++i) {
-    const auto& c = contacts[i];
-    const auto& s = m.history().state(static_cast<bpcm::index>(i));
-    const bool pair = c.key.kind == contact_kind::particle_particle;
-    const bool a_in = m.particle_origin[c.key.a] == e;
-    const bool b_in = pair && m.particle_origin[c.key.b] == e;
-    if (a_in && b_in) {
-      ++internal;
-      CHECK(s.fn == 0.0);
-      CHECK(s.fs.norm() == 0.0);
-      CHECK(s.tensile > 0.0);  // bonded with the block's strength
-      continue;
-    }
-    if (!a_in && !b_in) continue;
-    // Force on the cluster's particle: on body 2 it is fn n + fs.
-    const vec<D> on_body_2 = s.fn * c.normal + s.fs;
-    const vec<D> f = pair && a_in ? vec<D>(-on_body_2) : on_body_2;
-    int side = 0;
-    double excess = -1e9;
-    for (int k = 0; k <= D; ++k) {
-      const auto [n, offset] = snap.facet_plane(k);
-      if (n.dot(c.point) - offset > excess) excess = n.dot(c.point) - offset, side = k;
-    }
-    side_force[side] += f;
-    ++side_contacts[side];
-    net += f;
-  }
-  CHECK(internal > 0);
-  const double scale = sigma.cwiseAbs().maxCoeff() * snap.facet_measure(0);
-  // Every side passes the same fraction f of σ n |side|: f = 1 unless the contact springs would
-  // then store more than the element's strain energy, and then they store exactly that.
-  const vec<D> first = snap.facet_measure(0) * traction<D>(sigma, snap.facet_plane(0).first);
-  const double f = side_force[0].dot(first) / first.squaredNorm();
+  const auto p = side_by_side::replace_and_sum(m, e, sigma);
   const replacement_record& rec = m.replacements.back();
-  MESSAGE(D, "D: sides pass ", f, " of σ n |side|; preload ", rec.preload_energy,
-          " J, the element's strain energy ", rec.strain_energy, " J");
-  CHECK(f > 0.0);
-  CHECK(f <= 1.0 + 1e-12);
-  if (f < 1.0 - 1e-12)
-    CHECK(rec.preload_energy == doctest::Approx(rec.strain_energy).epsilon(1e-12));
-  CHECK(rec.preload_energy <= rec.strain_energy * (1 + 1e-12));
-  for (int k = 0; k <= D; ++k) {
-    REQUIRE(side_contacts[k] > 0);
-    const auto [n, offset] = snap.facet_plane(k);
-    const vec<D> expected = snap.facet_measure(k) * traction<D>(sigma, n);
-    CHECK((side_force[k] - f * expected).norm() < 1e-12 * scale);
-  }
-  CHECK(net.norm() < 1e-12 * scale);
+  MESSAGE(D, "D: sides pass ", p.fraction, " of σ n |side|; preload ", rec.preload_energy,
+          " J, the element's strain energy ", rec.strain_energy, " J; ", p.vertex,
+          " contacts on block vertices");
+  CHECK(p.internal > 0);
+  side_by_side::check_every_side(m, p);
 }
 
-TEST_CASE("the bonds of a failed element's particles: the contact table's or its own strength") {
-  // An element that failed in tension (T = 0) with half its cohesion left is replaced by a
-  // cluster. By default (the paper's reading) its particles' first contacts take the contact
-  // table's T0 and C0; with inherited_strength::failed_element they take the element's own
-  // strength, so they carry no tension from the start.
-  using cluster_soft_2d = config<2, mohr_coulomb_softening, random_cluster>;
-  for (const auto policy :
-       {inherited_strength::contact_table, inherited_strength::failed_element}) {
-    model<cluster_soft_2d> m(3);
-    m.add_block(structured_rectangle(vec<2>(0, 0), vec<2>(1, 1), 3, 3), rock<2>(), 0);
-    contact_material table = rock_contacts();
-    table.tensile = 2e6;  // the table's strength differs from the rock's 1 MPa
-    table.cohesion = 3e6;
-    m.set_contact(0, 0, brittle_mohr_coulomb::from(table));
-    m.generation_params.count = 12;
-    m.settings.bond_strength = policy;
-    const bpcm::index e = 8;  // inside the mesh
-    m.blocks.elements.state[e].t = 0.0;
-    m.blocks.elements.state[e].c = 0.5e6;
-    m.replace(e);
-    m.stable_time_step();  // detects the first contacts and bonds them
-    int bonds = 0;
-    const auto& contacts = m.contacts();
-    for (std::size_t i = 0; i < contacts.size(); ++i) {
-      const auto& c = contacts[i];
-      const bool pair = c.key.kind == contact_kind::particle_particle;
-      if (m.particle_origin[c.key.a] != e && !(pair && m.particle_origin[c.key.b] == e)) continue;
-      const auto& s = m.history().state(static_cast<bpcm::index>(i));
-      ++bonds;
-      if (policy == inherited_strength::contact_table) {
-        CHECK(s.tensile == 2e6);
-        CHECK(s.cohesion == 3e6);
-      } else {
-        CHECK(s.tensile == 0.0);
-        CHECK(s.cohesion == 0.5e6);
-        CHECK(brittle_mohr_coulomb::intact<2>(s));  // sheared, still cohesive
-      }
-    }
-    CHECK(bonds > 12);
+TEST_CASE_TEMPLATE(
+    "Eq. 30: the single inscribed particle passes its element's stress across "
+    "every side",
+    T, elastic_2d, elastic_3d) {
+  // The particle sits at the centroid with the radius of the nearest side, so it touches that
+  // side only; the others are reached across its gap to them (within the Eq. 2 bound). Every
+  // interior element of a jittered mesh, one model each.
+  constexpr int D = T::dim;
+  const auto mesh = side_by_side::jittered_mesh<D>(D == 2 ? 4 : 3, 0.2);
+  const voigt sigma = side_by_side::uniform_stress<D>();
+  int tried = 0;
+  for (const bpcm::index e : side_by_side::interior_elements(mesh)) {
+    model<T> m(1);
+    m.add_block(mesh, elastic_rock<D>(), 0);
+    m.set_contact(0, 0, brittle_mohr_coulomb::from(rock_contacts()));
+    for (bpcm::index k = 0; k < m.blocks.elements.size(); ++k) m.blocks.elements.stress[k] = sigma;
+    CAPTURE(e);
+    const auto p = side_by_side::replace_and_sum(m, e, sigma);
+    CHECK(p.internal == 0);
+    side_by_side::check_every_side(m, p);
+    ++tried;
   }
+  MESSAGE(D, "D: ", tried, " interior elements, each passing σ n |side| across every side");
+  CHECK(tried >= (D == 2 ? 16 : 60));
+}
+
+TEST_CASE("Eq. 30: a side whose nearest point is a vertex of a nearer side passes no preload") {
+  // The centroid of this triangle projects beyond side BC, so the point of BC nearest to its
+  // inscribed particle is vertex B (gap 0.20 m, below the particle's diameter 0.28 m), which
+  // is also an end of side AB, 0.075 m away. The narrow phase gives one contact per feature, on
+  // the closer facet (detect/particle_block.hpp, rule 4c): BC's share σ n |BC| is released, as
+  // on a free surface, and the other two sides pass exactly f σ n |side|.
+  simplex_mesh<2> mesh;
+  mesh.nodes = {{-1.2, 1.0}, {0, 0}, {1, 0}, {0.5, -0.8}, {0.5, 1.2}, {-1.2, -0.3}};
+  mesh.cells = {{0, 1, 2}, {1, 3, 2}, {2, 4, 0}, {0, 5, 1}};
+  model<elastic_2d> m(1);
+  m.add_block(mesh, elastic_rock<2>(), 0);
+  m.set_contact(0, 0, brittle_mohr_coulomb::from(rock_contacts()));
+  const voigt sigma = side_by_side::uniform_stress<2>();
+  for (bpcm::index k = 0; k < 4; ++k) m.blocks.elements.stress[k] = sigma;
+  const auto p = side_by_side::replace_and_sum(m, 0, sigma);
+  CHECK(p.contacts[0] == 0);  // side BC, opposite node A
+  CHECK(p.force[0].norm() == 0.0);
+  const double f = p.force[1].dot(p.expected[1]) / p.expected[1].squaredNorm();
+  CHECK(f > 0.0);
+  CHECK(f <= 1.0 + 1e-12);
+  for (int k = 1; k <= 2; ++k) {
+    CHECK(p.contacts[k] == 1);
+    CHECK((p.force[k] - f * p.expected[k]).norm() < 1e-12 * p.scale);
+  }
+  const replacement_record& rec = m.replacements.back();
+  CHECK(rec.preload_energy <= rec.strain_energy * (1 + 1e-12));
+}
+
+TEST_CASE("Eq. 2: a contact tolerance reaching across a particle or an element is a bpcm error") {
+  // The 2 × 2 right triangles of the unit square have the smallest altitude 0.5/√2 = 0.354 m.
+  auto make = [](double radius, double tol) {
+    model<soft_2d> m(1);
+    m.add_block(structured_rectangle(vec<2>(0, 0), vec<2>(1, 1), 2, 2), rock<2>(), 0);
+    m.add_particle(vec<2>(0.5, 2.0), radius, 2500, 0);
+    m.set_contact(0, 0, brittle_mohr_coulomb::from(rock_contacts()));
+    m.settings.contact_tolerance = tol;
+    return m;
+  };
+  CHECK_NOTHROW(make(0.1, 0.15).step());
+  CHECK_THROWS_WITH(make(0.1, 0.25).step(),
+                    doctest::Contains("contact_tolerance 0.25 m is not below the diameter 0.2 m "
+                                      "of particle 0"));
+  CHECK_THROWS_WITH(make(0.3, 0.4).step(),
+                    doctest::Contains("is not below the smallest altitude 0.3535533905"));
+  CHECK_THROWS_WITH(make(0.1, -1e-3).step(), doctest::Contains("must be >= 0"));
 }

@@ -6,7 +6,8 @@
 /// so the released stress is not lost in one step.
 ///
 /// The discrete Eq. 30: each boundary contact is assigned to the side of its element that it
-/// crosses (the side nearest its contact point), and the areas A_c of the contacts on one side
+/// crosses (the neighbour's facet that was that side, or else the side nearest its contact point),
+/// and the areas A_c of the contacts on one side
 /// are scaled so that they add up to the side's measure. The contacts then pass to the
 /// neighbours exactly the force σ n |side| that the element's nodes passed before, and the
 /// forces on the new particles add up to zero (Σ |side| n = 0 over a closed element): the
@@ -15,6 +16,14 @@
 /// every particle a net force of order A_c |σ|, as their normals do not close around it, and
 /// throw the cluster apart.
 ///
+/// Reach. Each side passes its force through the generated particles nearest to it: a side's
+/// contacts are those within the side's reach, the gap of its nearest generated particle (0 when
+/// one touches or overlaps it), or within the contact tolerance. The single inscribed particle
+/// of the paper sits at the centroid and touches only the nearest side; the others are reached
+/// across its gap to them, so Eq. 30 acts across every side that had a neighbour. The reach is
+/// bounded like Eq. 2's tolerance: below the nearest particle's diameter and the element's
+/// smallest altitude; a side farther away passes no preload (a free surface, released at once).
+///
 /// Energy. The preloaded springs store F_n²/2k_n + |F_t|²/2k_t. Where they are softer than the
 /// element, the forces σ n |side| would store more than the element's strain energy V ½σ:C⁻¹:σ
 /// and replacement would make energy; the element's tractions are then scaled by one factor so
@@ -22,6 +31,7 @@
 /// passes the same fraction of σ n |side|).
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -34,6 +44,7 @@
 #include "bpcm/core/types.hpp"
 #include "bpcm/core/voigt.hpp"
 #include "bpcm/couple/replacement.hpp"
+#include "bpcm/geometry/narrow_phase.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/law/contact_stiffness.hpp"
 #include "bpcm/solve/particle_phase.hpp"
@@ -87,19 +98,87 @@ struct generated_contacts {
     return best;
   }
 
+  /// How far the contacts across each side of one replaced element reach (see the file comment).
+  struct side_reach {
+    index element;
+    std::array<double, D + 1> reach;  ///< with the margin for round-off
+  };
+
+  /// The reach of each side of every element whose particles `stresses` lists: the smallest gap
+  /// from one of its particles (centres `x`, radii `r`) to the side, at least 0, and 0 where that
+  /// exceeds the Eq. 2 bound (the particle's diameter, the element's smallest altitude). Sorted by
+  /// element.
+  template <class Snapshot>
+  static std::vector<side_reach> reach_of_sides(const stress_list& stresses,
+                                                std::span<const index> origin,
+                                                std::span<const vec<D>> x,
+                                                std::span<const double> r, Snapshot&& snapshot_of) {
+    constexpr double far = std::numeric_limits<double>::max();
+    std::vector<std::pair<index, index>> by_element;  // (element, particle)
+    for (const auto& s : stresses) by_element.push_back({origin[s.first], s.first});
+    std::sort(by_element.begin(), by_element.end());
+    std::vector<side_reach> out;
+    for (std::size_t i = 0; i < by_element.size();) {
+      const index e = by_element[i].first;
+      const element_snapshot<D> snap = snapshot_of(e);
+      double altitude = far;
+      for (int k = 0; k <= D; ++k) {
+        const auto [n, offset] = snap.facet_plane(k);
+        altitude = std::min(altitude, offset - n.dot(snap.x[k]));
+      }
+      side_reach s{e, {}};
+      for (int k = 0; k <= D; ++k) {
+        std::array<vec<D>, D> corners;
+        for (int j = 0, c = 0; j <= D; ++j)
+          if (j != k) corners[c++] = snap.x[j];
+        double gap = far, diameter = 0.0;
+        for (std::size_t j = i; j < by_element.size() && by_element[j].first == e; ++j) {
+          const index p = by_element[j].second;
+          const auto hit = particle_facet<D>(x[p], r[p], corners, far);
+          if (hit && hit->gap < gap) gap = hit->gap, diameter = 2.0 * r[p];
+        }
+        // The margin for round-off: the narrow phase measures the gap on the neighbour's facet,
+        // whose corners come in another order.
+        const double margin = 1e-9 * altitude;
+        s.reach[k] = (gap < std::min(diameter, altitude) ? std::max(gap, 0.0) : 0.0) + margin;
+      }
+      out.push_back(s);
+      while (i < by_element.size() && by_element[i].first == e) ++i;
+    }
+    return out;
+  }
+
+  /// The widest reach, the tolerance of the detection that finds the first contacts.
+  static double widest(const std::vector<side_reach>& reach, double tolerance) {
+    double w = tolerance;
+    for (const auto& s : reach)
+      for (double d : s.reach) w = std::max(w, d);
+    return w;
+  }
+
   /// Bonds (when the law bonds, as `bonds` says) and preloads the contacts: `origin[p]` is the
-  /// element particle p came from, `snapshot_of(e)` the element's geometry, `params_of(c)` and
-  /// `kinematics(c)` a contact's parameters and kinematics (for its area and stiffness),
-  /// `strain_energy(e)` the strain energy element e had (the most its preload may store),
-  /// `strength_of(e)` its (tensile strength, cohesion) when it failed, and `book(e, energy)`
-  /// receives the spring energy F²/2k put into the contacts of element e's particles.
-  template <class Snapshot, class Params, class Kinematics, class StrainEnergy, class Strength,
-            class Book>
+  /// element particle p came from, `reach` the reach of each element's sides
+  /// (reach_of_sides()), `tolerance` the contact tolerance of Eq. 2, `snapshot_of(e)` the
+  /// element's geometry, `shared_side(e, c)` the side of element e that contact c's block facet
+  /// was (−1 if none), `params_of(c)` and `kinematics(c)` a contact's parameters and kinematics
+  /// (for its area and stiffness), `strain_energy(e)` the strain energy element e had (the most
+  /// its preload may store), `strength_of(e)` its (tensile strength, cohesion) when it failed,
+  /// and `book(e, energy)` receives the spring energy F²/2k put into the contacts of element e's
+  /// particles. A contact neither touching (gap ≤ tolerance) nor within its side's reach is left
+  /// alone: it was only found by the wider detection and is gone at the next one.
+  template <class Snapshot, class SharedSide, class Params, class Kinematics, class StrainEnergy,
+            class Strength, class Book>
   void initialise(const stress_list& stresses, std::span<const index> origin,
-                  first_contact_bonds bonds, Snapshot&& snapshot_of, Params&& params_of,
+                  const std::vector<side_reach>& reach, double tolerance, first_contact_bonds bonds,
+                  Snapshot&& snapshot_of, SharedSide&& shared_side, Params&& params_of,
                   Kinematics&& kinematics, StrainEnergy&& strain_energy, Strength&& strength_of,
                   Book&& book) {
     const auto stress_of = [&](index p) { return generated_contacts::stress_of(stresses, p); };
+    const auto reach_of = [&](index e, index side) {
+      const auto it = std::lower_bound(reach.begin(), reach.end(), e,
+                                       [](const side_reach& s, index x) { return s.element < x; });
+      return it != reach.end() && it->element == e ? it->reach[side] : 0.0;
+    };
     // One record per (contact, generated side) that crosses the element's boundary.
     struct crossing {
       std::size_t contact;
@@ -113,6 +192,21 @@ struct generated_contacts {
       const bool pair = c.key.kind == contact_kind::particle_particle;
       const voigt* sa = stress_of(c.key.a);
       const voigt* sb = pair ? stress_of(c.key.b) : nullptr;
+      const bool touching = -c.overlap <= tolerance;
+      const bool internal = sa && sb && origin[c.key.a] == origin[c.key.b];
+      const std::size_t first_record = crossings.size();
+      if (!internal) {
+        const double area = equivalent_area<D>(kinematics(c));
+        for (const auto& [p, s] : {std::pair{c.key.a, sa}, std::pair{c.key.b, sb}}) {
+          if (!s) continue;
+          const index e = origin[p];
+          const int shared = shared_side(e, c);
+          const index side = shared >= 0 ? shared : crossed_side(snapshot_of(e), c.point);
+          if (touching || -c.overlap <= reach_of(e, side))
+            crossings.push_back({i, e * (D + 1) + side, s, area});
+        }
+      }
+      if (!touching && crossings.size() == first_record) continue;
       if constexpr (bonding_contact_law<Law, D>) {
         if (bonds == first_contact_bonds::contact_table) {
           *states[i] = Law::template bonded_state<D>(params_of(c));
@@ -133,14 +227,6 @@ struct generated_contacts {
                 "bonded_state(params, tensile, cohesion)");
           }
         }
-      }
-      const bool internal = sa && sb && origin[c.key.a] == origin[c.key.b];
-      if (internal) continue;
-      const double area = equivalent_area<D>(kinematics(c));
-      for (const auto& [p, s] : {std::pair{c.key.a, sa}, std::pair{c.key.b, sb}}) {
-        if (!s) continue;
-        const index e = origin[p];
-        crossings.push_back({i, e * (D + 1) + crossed_side(snapshot_of(e), c.point), s, area});
       }
     }
     if constexpr (requires(state s) { Law::template preload<D>(s, 0.0, vec<D>()); }) {
