@@ -44,6 +44,8 @@ struct options {
   double gravity = 9.81;
   double settle_time = 0.05;  ///< loading under local damping before the clock starts (s)
   double sample_every = 1e-3;
+  /// Cells of the bed along the slope (16 L long); 0: 32 in 2D (0.5 L each), 4 in 3D (4 L).
+  int bed_cells = 0;
 };
 
 template <int D>
@@ -137,19 +139,17 @@ result run(const options& o, Observer&& observe, Restore&& restore = Restore{},
   const double L = o.size;
   bpcm::model<config<D>> m;
   bpcm::simplex_mesh<D> bed, top;
-  // The bed runs from 4L up-slope to 12L down-slope of the block, one cell thick. In 3D its
-  // facets are larger than the block's: a semi-spring that crosses from one target facet to the
-  // next starts a fresh shear history (the contact key names the target), and on a bed of
-  // 0.25 m tetrahedra these restarts lowered the friction enough for +5 % in s; on 2 m cells the
-  // block's own springs carry the interface and s is within 0.01 % (docs/coupling.md).
+  // The bed runs from 4L up-slope to 12L down-slope of the block, one cell thick.
+  bpcm::require(o.bed_cells >= 0, "block_on_incline: bed_cells must be >= 0, got ", o.bed_cells);
+  const int cells = o.bed_cells > 0 ? o.bed_cells : (D == 2 ? 32 : 4);
   if constexpr (D == 2) {
-    bed = bpcm::structured_rectangle({-4 * L, -L}, {12 * L, 0}, 32, 1);
+    bed = bpcm::structured_rectangle({-4 * L, -L}, {12 * L, 0}, cells, 1);
     top = bpcm::structured_rectangle({0, 0}, {L, L}, 2, 2);
     const Eigen::Rotation2Dd rot(-theta);  // +x goes down the slope
     for (auto& x : bed.nodes) x = rot * x;
     for (auto& x : top.nodes) x = rot * x;
   } else {
-    bed = bpcm::structured_box({-4 * L, -L, -L}, {12 * L, 2 * L, 0}, 4, 1, 1);
+    bed = bpcm::structured_box({-4 * L, -L, -L}, {12 * L, 2 * L, 0}, cells, 1, 1);
     top = bpcm::structured_box({0, 0, 0}, {L, L, L}, 2, 2, 2);
     const Eigen::AngleAxisd rot(theta, Eigen::Vector3d::UnitY());  // (1,0,0) → (cosθ, 0, −sinθ)
     for (auto& x : bed.nodes) x = rot * x;

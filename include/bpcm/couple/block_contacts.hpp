@@ -140,7 +140,9 @@ class block_contact_set {
     }
     contacts_.swap(sorted_);
     if constexpr (bonding_contact_law<Law, D>) hold_open_bonds(s);
-    history.merge(keys_);
+    history.merge(keys_, [&](std::size_t i, std::size_t, const contact_key& before) {
+      return moved_on(s, before, contacts_[i]);
+    });
     if constexpr (bonding_contact_law<Law, D>) bond_first_contacts(s, table);
     for (std::size_t i = 0; i < contacts_.size(); ++i)
       if (-contacts_[i].hit.gap > stale_overlap * mother_size(s, contacts_[i]))
@@ -283,6 +285,20 @@ class block_contact_set {
   /// below T·A (docs/coupling.md, "Bonded interfaces").
   double spring_length(block_scene<D> s, const block_contact<D>& c) const {
     return std::min(mother_size(s, c), facet_size<D>(s.nodes.x, s.facets[c.son_facet])) / penalty;
+  }
+
+  /// Whether a new contact `now` continues the vanished contact `before` of the same spring (or
+  /// semi-edge of the same mother facet): it moved on to a son facet that shares a node with the
+  /// one it touched, which still exists. Its shear force carries on (the law turns it into the
+  /// new plane) instead of starting from zero at every son facet boundary, which let a block on
+  /// a finely meshed bed slide too fast.
+  bool moved_on(block_scene<D> s, const contact_key& before, const block_contact<D>& now) {
+    const index old_son = facet_of_id(s, before.b);
+    if (old_son == no_index) return false;
+    const auto& was = s.facets[static_cast<std::size_t>(old_son)].nodes;
+    for (index n : s.facets[static_cast<std::size_t>(now.son_facet)].nodes)
+      if (std::find(was.begin(), was.end(), n) != was.end()) return true;
+    return false;
   }
 
   /// The intact bonds of the last detection that this one did not find (their gap opened beyond
@@ -441,15 +457,23 @@ class block_contact_set {
     require(std::isfinite(sk) && sk >= 0.0, "block contacts: verlet_skin must be >= 0, got ", sk);
     const span_of<vec<D>> centres(spring_x_);
     const span_of<double> radii(spring_r_);
+    // Facets whose nodes are all fixed: two of one body (a bed, a boundary) cannot touch, and
+    // their pairs are dropped from the candidates. A fixed body's springs against its own facets
+    // otherwise filled the list every step (a slab of 384 fixed tetrahedra under one moving
+    // particle spent 2 ms a step sorting them).
+    const bool freed = mark_immobile(s);
     if (sk == 0.0) {
       broad_.find(centres, radii, span_of<aabb<D>>(boxes_), margin, candidates_);
+      drop_immobile_self_pairs(s, candidates_);
       ++rebuilds_;
       return;
     }
     if (skin_.skin() != sk) skin_ = verlet_skin<D>(sk);
-    if (skin_.needs_rebuild(centres, span_of<vec<D>>(s.nodes.x)) ||
+    if (freed || skin_.needs_rebuild(centres, span_of<vec<D>>(s.nodes.x)) ||
         !std::equal(radii.begin(), radii.end(), cached_radii_.begin(), cached_radii_.end())) {
       broad_.find(centres, radii, span_of<aabb<D>>(boxes_), skin_.margin(margin), cached_);
+      drop_immobile_self_pairs(s, cached_);
+      cached_immobile_ = immobile_;
       skin_.rebuilt(centres, span_of<vec<D>>(s.nodes.x));
       cached_radii_.assign(radii.begin(), radii.end());
       ++rebuilds_;
@@ -466,6 +490,28 @@ class block_contact_set {
       if (spring_boxes_[a].overlaps(boxes_[f])) candidates_.particle_facet.emplace_back(a, f);
   }
 
+  /// Marks the facets whose nodes are all fixed; true if one that was immobile at the last
+  /// rebuild of the cache moves now (its dropped pairs are needed again).
+  bool mark_immobile(block_scene<D> s) {
+    immobile_.assign(s.facets.size(), 1);
+    for (std::size_t f = 0; f < s.facets.size(); ++f)
+      for (index n : s.facets[f].nodes)
+        if (!s.nodes.fully_fixed(n)) immobile_[f] = 0;
+    if (cached_immobile_.size() != immobile_.size()) return true;
+    for (std::size_t f = 0; f < immobile_.size(); ++f)
+      if (cached_immobile_[f] && !immobile_[f]) return true;
+    return false;
+  }
+
+  void drop_immobile_self_pairs(block_scene<D> s, candidate_pairs<D>& pairs) const {
+    const auto body = [&](std::size_t f) { return s.cell_body[s.facets[f].cell]; };
+    std::erase_if(pairs.particle_facet, [&](const std::pair<index, index>& c) {
+      const auto mother = static_cast<std::size_t>(springs[c.first].facet);
+      const auto son = static_cast<std::size_t>(c.second);
+      return immobile_[mother] && immobile_[son] && body(mother) == body(son);
+    });
+  }
+
   BroadPhase broad_;
   // The Verlet skin's cache. It changes no result, so a checkpoint need not hold it: a model
   // read from one finds the candidates again at its first detection.
@@ -478,6 +524,8 @@ class block_contact_set {
   std::vector<vec<D>> spring_x_;
   std::vector<double> spring_r_;
   std::vector<std::pair<index, index>> facet_pairs_;
+  std::vector<char> immobile_,
+      cached_immobile_;  // per facet: all its nodes fixed (now, at rebuild)
   std::vector<std::pair<contact_key, std::size_t>> order_;
   std::vector<contact_key> keys_;
   std::vector<block_contact<D>> contacts_, sorted_;

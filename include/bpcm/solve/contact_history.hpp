@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <compare>
+#include <concepts>
+#include <cstddef>
 #include <span>
 #include <vector>
 
@@ -62,19 +64,49 @@ class contact_history {
   /// Makes `keys` (sorted, without duplicates) the contact set: persisting contacts keep their
   /// state, new ones start from `fresh`, vanished ones are dropped.
   void merge(std::span<const contact_key> keys, const State& fresh = State{}) {
+    merge(
+        keys, [](std::size_t, std::size_t, const contact_key&) { return false; }, fresh);
+  }
+
+  /// As merge(keys, fresh), but a new contact takes over the state of a vanished one of the same
+  /// first body and kind (the same particle or spring, on another cell or facet) where
+  /// `carries(new_index, old_index, old_key)` says so (new_index into `keys`, old_index into the
+  /// keys before the merge): a contact that moved on to the next feature keeps its history. Each
+  /// vanished state goes to one new contact at most, the first that takes it in key order.
+  template <class Carries>
+  requires std::predicate<Carries&, std::size_t, std::size_t, const contact_key&>
+  void merge(std::span<const contact_key> keys, Carries&& carries, const State& fresh = State{}) {
     for (std::size_t i = 1; i < keys.size(); ++i)
       require(keys[i - 1] < keys[i], "contact_history: keys are not sorted and unique at ", i,
               " (a ", keys[i].a, ", b ", keys[i].b, ")");
     next_keys_.assign(keys.begin(), keys.end());
     next_states_.clear();
     next_states_.reserve(keys.size());
+    kept_.assign(keys_.size(), 0);
+    fresh_.clear();
     std::size_t old = 0;
-    for (const contact_key& k : keys) {
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      const contact_key& k = keys[i];
       while (old < keys_.size() && keys_[old] < k) ++old;
       if (old < keys_.size() && keys_[old] == k) {
         next_states_.push_back(states_[old]);
+        kept_[old] = 1;
       } else {
         next_states_.push_back(fresh);
+        fresh_.push_back(i);
+      }
+    }
+    for (const std::size_t i : fresh_) {
+      const contact_key& k = keys[i];
+      const auto first =
+          std::lower_bound(keys_.begin(), keys_.end(), contact_key{k.a, no_index},
+                           [](const contact_key& x, const contact_key& y) { return x.a < y.a; });
+      for (auto it = first; it != keys_.end() && it->a == k.a; ++it) {
+        const auto o = static_cast<std::size_t>(it - keys_.begin());
+        if (kept_[o] || it->kind != k.kind || !carries(i, o, *it)) continue;
+        next_states_[i] = states_[o];
+        kept_[o] = 1;
+        break;
       }
     }
     keys_.swap(next_keys_);
@@ -89,6 +121,8 @@ class contact_history {
  private:
   std::vector<contact_key> keys_, next_keys_;
   std::vector<State> states_, next_states_;
+  std::vector<char> kept_;          // merge(): old contacts that persist or were taken over
+  std::vector<std::size_t> fresh_;  // merge(): new contacts
 };
 
 }  // namespace bpcm

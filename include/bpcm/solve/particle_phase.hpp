@@ -663,8 +663,42 @@ class particle_phase {
     block_keys_.clear();
     for (const auto& c : block_contacts_) block_keys_.push_back(c.key);
     if (!std::equal(block_keys_.begin(), block_keys_.end(), block_history_.keys().begin(),
-                    block_history_.keys().end()))
-      block_history_.merge(block_keys_);
+                    block_history_.keys().end())) {
+      int by_cell = -1;  // whether the facets are ordered by cell, found when first needed
+      block_history_.merge(block_keys_, [&](std::size_t i, std::size_t, const contact_key& before) {
+        return moved_on(s, before, block_contacts_[i], by_cell);
+      });
+    }
+  }
+
+  /// Whether a new particle–block contact `now` continues the vanished contact `before` of the
+  /// same particle: the particle slid or rolled on to a facet that shares a node with a free
+  /// facet of the cell it touched, and that cell still has free facets (a replacement did not
+  /// delete it). Its shear force and rolling couple then carry on (the law turns them into the
+  /// new contact plane) instead of starting from zero at every cell boundary, which let a
+  /// particle on a finely meshed surface creep and slide too far.
+  static bool moved_on(particle_scene<D> s, const contact_key& before, const active_contact<D>& now,
+                       int& by_cell) {
+    if (now.facet == no_index) return false;
+    const auto& nodes = s.facets[static_cast<std::size_t>(now.facet)].nodes;
+    const index cell = before.b;
+    const auto shares = [&](const facet<D>& f) {
+      if (f.cell != cell) return false;
+      for (index n : f.nodes)
+        if (std::find(nodes.begin(), nodes.end(), n) != nodes.end()) return true;
+      return false;
+    };
+    if (by_cell < 0)
+      by_cell = std::is_sorted(s.facets.begin(), s.facets.end(),
+                               [](const facet<D>& x, const facet<D>& y) { return x.cell < y.cell; })
+                    ? 1
+                    : 0;
+    if (!by_cell) return std::any_of(s.facets.begin(), s.facets.end(), shares);
+    for (auto it = std::lower_bound(s.facets.begin(), s.facets.end(), cell,
+                                    [](const facet<D>&f, index c) { return f.cell < c; });
+         it != s.facets.end() && it->cell == cell; ++it)
+      if (shares(*it)) return true;
+    return false;
   }
 
   /// The intact particle–block bonds of the history that the narrow phase did not find (their
