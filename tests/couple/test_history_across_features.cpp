@@ -120,3 +120,22 @@ TEST_CASE("a block slides and sticks on a finely meshed bed as on one face (2D)"
     CHECK(std::abs(s) <= std::abs(stuck_one) * 1.1 + 1e-6);
   }
 }
+
+TEST_CASE("an undamped block slides on coarse and fine beds at g(sinθ − cosθ tanφ), 3D" *
+          doctest::test_suite("release_only")) {
+  // Semi-edges between face-to-face facets (couple/semi_spring.hpp, semi_edge_flat_cosine) used
+  // to appear and vanish as the block's edges slid over the bed's, and the block went 1.3 % (64
+  // bed cells) to 2.1 % (16) too far in 0.3 s.
+  incline::options o;
+  o.dim = 3;
+  o.slope_deg = 30;
+  o.friction_deg = 20;
+  o.duration = 0.3;
+  const double exact = incline::predict(o).distance(o.duration);
+  for (const int cells : {4, 16, 64}) {
+    o.bed_cells = cells;
+    const double s = incline::run<3>(o, [](double, double) {}).s;
+    MESSAGE("3D block: s = ", s, " m on ", cells, " bed cells, a t²/2 = ", exact, " m");
+    CHECK(std::abs(s / exact - 1.0) < 5e-3);
+  }
+}

@@ -100,7 +100,7 @@ struct generated_contacts {
 
   /// How far the contacts across each side of one replaced element reach (see the file comment).
   struct side_reach {
-    index element;
+    index cell;                       ///< the replaced element
     std::array<double, D + 1> reach;  ///< with the margin for round-off
   };
 
@@ -176,8 +176,8 @@ struct generated_contacts {
     const auto stress_of = [&](index p) { return generated_contacts::stress_of(stresses, p); };
     const auto reach_of = [&](index e, index side) {
       const auto it = std::lower_bound(reach.begin(), reach.end(), e,
-                                       [](const side_reach& s, index x) { return s.element < x; });
-      return it != reach.end() && it->element == e ? it->reach[side] : 0.0;
+                                       [](const side_reach& s, index x) { return s.cell < x; });
+      return it != reach.end() && it->cell == e ? it->reach[side] : 0.0;
     };
     // One record per (contact, generated side) that crosses the element's boundary.
     struct crossing {

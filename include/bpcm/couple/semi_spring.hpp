@@ -14,7 +14,8 @@
 ///
 /// A *semi-edge* (3D only) is an edge of a mother facet indented into that facet the same way;
 /// it touches a son facet's edge when the closest points of the two segments lie inside both.
-/// It catches edge-to-edge crossings that no semi-spring sees.
+/// It catches edge-to-edge crossings that no semi-spring sees, between facets that meet at an
+/// angle (semi_edge_flat_cosine).
 ///
 /// Mother and son. Each facet is the mother of its own semi-springs against every other facet it
 /// may touch, so an interface is seen from both sides. Seen from one side only, a block narrower
@@ -32,6 +33,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <optional>
 #include <vector>
 
@@ -207,6 +209,15 @@ struct block_contact {
 /// side facet next to it, whose normal is perpendicular.
 inline constexpr double facing_cosine = 0.5;
 
+/// Semi-edges form only between facets that meet at an angle: where the outward normals are
+/// within 10° of opposite (cosine below −cos 10°) the facets lie face to face, and the
+/// semi-springs of both sides carry the contact. Between coplanar facets the semi-edges were
+/// edges crossing in the contact plane; sliding past each other they appeared and vanished every
+/// few steps, each with the force K × overlap, and pumped energy into a block sliding on a
+/// finely meshed bed (undamped, 30° and φ = 20°: s +1.3 % on 64 bed cells, +2.1 % on 16, against
+/// within 0.03 % without them; docs/coupling.md §2).
+inline const double semi_edge_flat_cosine = std::cos(10.0 * std::numbers::pi / 180.0);
+
 /// All semi-spring contacts among candidate (spring, facet) pairs, in candidate order. `body`
 /// gives each cell's body id; `max_penetration` bounds the accepted overlap (deeper is taken as
 /// the far side of a thin body, not a contact). Mother and son facets must face each other
@@ -250,7 +261,8 @@ inline void semi_edge_contacts(const std::vector<Eigen::Vector3d>& x,
     const facet<3>& son = facets[fs];
     if (!may_touch<3>(mother, body[mother.cell], son, body[son.cell])) continue;
     const Eigen::Vector3d n_son = facet_normal<3>(x, son);
-    if (facet_normal<3>(x, mother).dot(n_son) > -facing_cosine) continue;
+    const double facing = facet_normal<3>(x, mother).dot(n_son);
+    if (facing > -facing_cosine || facing < -semi_edge_flat_cosine) continue;
     for (int e = 0; e < 3; ++e) {
       // Indented edge endpoints as weights on the mother facet's three nodes.
       std::array<std::array<double, 3>, 2> ends;
