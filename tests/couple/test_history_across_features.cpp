@@ -72,8 +72,11 @@ slide particle_down_slope(int cells) {
 }
 }  // namespace across_features
 
-TEST_CASE_TEMPLATE("a particle slides and sticks on a finely meshed slope as on one face", T,
-                   std::integral_constant<int, 2>, std::integral_constant<int, 3>) {
+// release_only: 3 s here, over 2 min under the sanitizers (the 3D slope's 64 cells); the lighter
+// cases of the suite take the same code paths there.
+TEST_CASE_TEMPLATE("a particle slides and sticks on a finely meshed slope as on one face" *
+                       doctest::test_suite("release_only"),
+                   T, std::integral_constant<int, 2>, std::integral_constant<int, 3>) {
   constexpr int D = T::value;
   const auto one = across_features::particle_down_slope<D>(1);
   const auto fine = across_features::particle_down_slope<D>(64);
