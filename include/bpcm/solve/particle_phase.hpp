@@ -657,14 +657,14 @@ class particle_phase {
     const auto by_key = [](const active_contact<D>& x, const active_contact<D>& y) {
       return x.key < y.key;
     };
-    if constexpr (bonding) hold_open_bonds(s);
+    int by_cell = -1;  // whether the facets are ordered by cell, found when first needed
+    if constexpr (bonding) hold_open_bonds(s, by_cell);
     if (!std::is_sorted(block_contacts_.begin(), block_contacts_.end(), by_key))
       std::sort(block_contacts_.begin(), block_contacts_.end(), by_key);
     block_keys_.clear();
     for (const auto& c : block_contacts_) block_keys_.push_back(c.key);
     if (!std::equal(block_keys_.begin(), block_keys_.end(), block_history_.keys().begin(),
                     block_history_.keys().end())) {
-      int by_cell = -1;  // whether the facets are ordered by cell, found when first needed
       block_history_.merge(block_keys_, [&](std::size_t i, std::size_t, const contact_key& before) {
         return moved_on(s, before, block_contacts_[i], by_cell);
       });
@@ -688,12 +688,7 @@ class particle_phase {
         if (std::find(nodes.begin(), nodes.end(), n) != nodes.end()) return true;
       return false;
     };
-    if (by_cell < 0)
-      by_cell = std::is_sorted(s.facets.begin(), s.facets.end(),
-                               [](const facet<D>& x, const facet<D>& y) { return x.cell < y.cell; })
-                    ? 1
-                    : 0;
-    if (!by_cell) return std::any_of(s.facets.begin(), s.facets.end(), shares);
+    if (!ordered_by_cell(s, by_cell)) return std::any_of(s.facets.begin(), s.facets.end(), shares);
     for (auto it = std::lower_bound(s.facets.begin(), s.facets.end(), cell,
                                     [](const facet<D>&f, index c) { return f.cell < c; });
          it != s.facets.end() && it->cell == cell; ++it)
@@ -701,22 +696,30 @@ class particle_phase {
     return false;
   }
 
+  /// Whether the scene's facets are ordered by cell (free_facets() orders them so; a scene's own
+  /// order is searched in full), found once per detection: `known` is −1 until then.
+  static bool ordered_by_cell(particle_scene<D> s, int& known) {
+    if (known < 0)
+      known = std::is_sorted(s.facets.begin(), s.facets.end(),
+                             [](const facet<D>& x, const facet<D>& y) { return x.cell < y.cell; })
+                  ? 1
+                  : 0;
+    return known == 1;
+  }
+
   /// The intact particle–block bonds of the history that the narrow phase did not find (their
   /// gap opened beyond the tolerance) stay contacts, on the closest feature of their cell's free
   /// facets found without the tolerance (the rules of detect/particle_block.hpp for one cell).
   /// Appended to block_contacts_ (sorted afterwards). A bond to a cell without free facets (it
   /// was replaced) is gone.
-  void hold_open_bonds(particle_scene<D> s) {
+  void hold_open_bonds(particle_scene<D> s, int& by_cell) {
     const auto keys = block_history_.keys();
     if (keys.empty()) return;
     const auto by_key = [](const active_contact<D>& x, const contact_key& k) { return x.key < k; };
     const std::size_t found = block_contacts_.size();
     const bool sorted = std::is_sorted(block_contacts_.begin(), block_contacts_.end(),
                                        [](const auto& x, const auto& y) { return x.key < y.key; });
-    // free_facets() orders the facets by cell; a scene's own order is searched in full.
-    const bool facets_by_cell =
-        std::is_sorted(s.facets.begin(), s.facets.end(),
-                       [](const facet<D>& x, const facet<D>& y) { return x.cell < y.cell; });
+    const bool facets_by_cell = ordered_by_cell(s, by_cell);
     for (std::size_t i = 0; i < keys.size(); ++i) {
       const contact_key& k = keys[i];
       if (!Law::template intact<D>(block_history_.state(static_cast<index>(i)))) continue;
