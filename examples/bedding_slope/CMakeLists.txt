@@ -28,18 +28,23 @@ if(BPCM_BUILD_TESTS)
     PASS_REGULAR_EXPRESSION "bpcm: bedding_slope: unknown option '--frobnicate'"
     LABELS "example;no_sanitize")
   # Restart: a run to 1.0 s, and one to 0.5 s with a checkpoint there continued to 1.0 s by
-  # --restart, end with the same closing line, frame count, mass and bond counts.
+  # --restart, end with the same closing line, frame count, mass and bond counts, also when the
+  # restart writes into an empty folder; a restart that asks for another scene than the
+  # checkpoint's (--scale paper, --dim 2) stops with a bpcm: error.
   add_test(NAME example_bedding_slope_restart
            COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:bedding_slope>
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/restart -DT=1.0 -DHALF=0.5
-                   -DFRAMES=2 -DHALF_FRAMES=1 -DARGS=--no-plots
+                   -DFRAMES=2 -DHALF_FRAMES=1 -DARGS=--no-plots -DELSEWHERE=ON
+                   "-DMISMATCH=--scale;paper"
+                   "-DMISMATCH_ERROR=bedding_slope: --restart [^ ]+ continues the scene --scale small, not --scale paper"
                    -P ${PROJECT_SOURCE_DIR}/examples/common/restart_check.cmake)
   set_tests_properties(example_bedding_slope_restart PROPERTIES LABELS "example;no_sanitize")
   add_test(NAME example_bedding_slope_3d_restart
            COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:bedding_slope>
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/restart_3d -DT=0.06 -DHALF=0.03
                    -DFRAMES=2 -DHALF_FRAMES=1
-                   "-DARGS=--no-plots;--dim;3"
+                   "-DARGS=--no-plots;--dim;3" "-DMISMATCH=--dim;2"
+                   "-DMISMATCH_ERROR=bedding_slope: --restart [^ ]+ continues the scene --dim 3, not --dim 2"
                    -P ${PROJECT_SOURCE_DIR}/examples/common/restart_check.cmake)
   set_tests_properties(example_bedding_slope_3d_restart PROPERTIES LABELS "example;no_sanitize")
 endif()

@@ -7,8 +7,12 @@
 # and final mass, replaced elements and broken bonds: its outputs continue those of run 2. The
 # files FILES (relative to the --out folders) must be byte for byte the same in runs 1 and 3.
 #   cmake -DPROGRAM=exe -DWORK=dir -DT=0.1 -DHALF=0.05 [-DFRAMES=2 -DHALF_FRAMES=1]
-#         [-DARGS="--no-plots;--dim;3"] [-DFILES=a.csv] -P restart_check.cmake
-# (without FRAMES no --frames is passed).
+#         [-DARGS="--no-plots;--dim;3"] [-DFILES=a.csv] [-DELSEWHERE=ON]
+#         [-DMISMATCH="--scale;paper" -DMISMATCH_ERROR=regex] -P restart_check.cmake
+# (without FRAMES no --frames is passed). With ELSEWHERE, run 3 is repeated into an empty --out
+# folder: same ending, its monitors start at the restart (header, then the rows of run 1 from
+# there on; the last row equal to run 1's). With MISMATCH, a restart that adds those options
+# (another scene than the checkpoint's) must fail with a bpcm: error matching MISMATCH_ERROR.
 # For an example that runs to its own end (uniaxial_compression), with -DEVERY=S instead of T:
 #   1. PROGRAM ARGS --checkpoint-every EVERY --out WORK/run  (one checkpoint on the way)
 #   2. PROGRAM ARGS --out WORK/run --restart <that checkpoint>
@@ -121,5 +125,55 @@ if(NOT plain STREQUAL restarted)
                       "plain:\n${plain}\nrestarted:\n${restarted}")
 endif()
 require_same_files(${WORK}/plain ${WORK}/restart)
+
+function(last_line path result)
+  file(STRINGS ${path} lines)
+  list(GET lines -1 last)
+  set(${result} "${last}" PARENT_SCOPE)
+endfunction()
+
+if(ELSEWHERE)
+  run_example(elsewhere --time ${T} ${full_frames} --out ${WORK}/elsewhere --restart ${checkpoint})
+  require_restarted("${elsewhere_out}")
+  summary("${elsewhere_out}" elsewhere)
+  if(NOT plain STREQUAL elsewhere)
+    message(FATAL_ERROR "restart_check: the restart into an empty folder differs from the plain "
+                        "run\nplain:\n${plain}\nelsewhere:\n${elsewhere}")
+  endif()
+  foreach(csv globals.csv points.csv)
+    if(EXISTS ${WORK}/plain/${csv})
+      file(STRINGS ${WORK}/plain/${csv} plain_rows)
+      file(STRINGS ${WORK}/elsewhere/${csv} new_rows)
+      list(GET plain_rows 0 plain_header)
+      list(GET new_rows 0 new_header)
+      list(GET plain_rows -1 plain_last)
+      list(GET new_rows -1 new_last)
+      list(LENGTH plain_rows n_plain)
+      list(LENGTH new_rows n_new)
+      if(NOT plain_header STREQUAL new_header OR NOT plain_last STREQUAL new_last
+         OR NOT n_new LESS n_plain OR n_new LESS 2)
+        message(FATAL_ERROR "restart_check: ${csv} of the restart into an empty folder is not "
+                            "the plain run's from the restart on (${n_new} of ${n_plain} lines)")
+      endif()
+    endif()
+  endforeach()
+endif()
+
+if(DEFINED MISMATCH)
+  execute_process(COMMAND ${PROGRAM} ${ARGS} ${MISMATCH} --time ${T} --out ${WORK}/mismatch
+                          --restart ${checkpoint}
+                  OUTPUT_VARIABLE out ERROR_VARIABLE err RESULT_VARIABLE rc)
+  if(rc EQUAL 0 OR NOT "${out}${err}" MATCHES "bpcm: ${MISMATCH_ERROR}")
+    message(FATAL_ERROR "restart_check: a restart with ${MISMATCH} (another scene) did not stop "
+                        "with 'bpcm: ${MISMATCH_ERROR}' (${rc}):\n${out}\n${err}")
+  endif()
+  if(EXISTS ${WORK}/mismatch)
+    file(GLOB written ${WORK}/mismatch/*)
+    if(written)
+      message(FATAL_ERROR "restart_check: the refused restart wrote ${written}")
+    endif()
+  endif()
+endif()
+
 message(STATUS "restart_check: same ending and files (${FILES}) after a restart at "
                "t = ${HALF}:\n${restarted}")

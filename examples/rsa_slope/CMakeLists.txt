@@ -21,11 +21,13 @@ if(BPCM_BUILD_TESTS)
     PASS_REGULAR_EXPRESSION "bpcm: rsa_slope: unknown option '--frobnicate'"
     LABELS "example;no_sanitize")
   # Restart: a run to 0.02 s, and one to 0.01 s with a checkpoint there continued to 0.02 s by
-  # --restart, end with the same closing line, frame count, mass and bond counts.
+  # --restart, end with the same closing line, frame count, mass and bond counts; a restart that
+  # asks for the paper scene from this small-scene checkpoint stops before building it.
   add_test(NAME example_rsa_slope_restart
            COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:rsa_slope>
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/restart -DT=0.02 -DHALF=0.01
-                   -DFRAMES=2 -DHALF_FRAMES=1 -DARGS=--no-plots
+                   -DFRAMES=2 -DHALF_FRAMES=1 -DARGS=--no-plots "-DMISMATCH=--scale;paper"
+                   "-DMISMATCH_ERROR=rsa_slope: --restart [^ ]+ continues the scene --scale small, not --scale paper"
                    -P ${PROJECT_SOURCE_DIR}/examples/common/restart_check.cmake)
   set_tests_properties(example_rsa_slope_restart PROPERTIES LABELS "example;no_sanitize")
   add_test(NAME example_rsa_slope_rejects_bad_interval COMMAND rsa_slope --checkpoint-every 2s)

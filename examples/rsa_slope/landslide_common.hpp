@@ -62,11 +62,44 @@ struct options {
   int threads = 1;  ///< OpenMP threads (1: the 2-core machines these run on are shared)
   int dim = 2;
   bool plots = true;
-  examples::restart_options restart;  ///< --checkpoint-every, --restart
+  examples::restart_options restart;            ///< --checkpoint-every, --restart
+  bool scale_given = false, dim_given = false;  ///< set on the command line (not defaults)
 };
 
+/// The options that choose the scene, as the checkpoint's "scene" record: `scale=<s> dim=<d>`.
+inline std::string scene_record(const options& o) {
+  return "scale=" + o.scale + " dim=" + std::to_string(o.dim);
+}
+
+/// A restart continues the scene its checkpoint was written for: the "scene" record is read
+/// before the scene is built (bpcm::read_checkpoint_extras), its options are taken where the
+/// command line leaves them out, and one given with another value is an error, so a paper-scale
+/// checkpoint is never described and monitored as the small scene.
+inline void adopt_checkpoint_scene(options& o, const std::string& program) {
+  const fs::path& file = o.restart.restart;
+  const std::string scene = bpcm::read_checkpoint_extras(file).get_text("scene");
+  std::string scale;
+  int dim = 0;
+  {
+    const auto s = scene.find("scale="), d = scene.find(" dim=");
+    bpcm::require(s == 0 && d != std::string::npos, program, ": --restart ", file.string(),
+                  ": scene record '", scene, "' is not 'scale=<s> dim=<d>'");
+    scale = scene.substr(6, d - 6);
+    dim = std::atoi(scene.c_str() + d + 5);
+  }
+  bpcm::require(!o.scale_given || scale == o.scale, program, ": --restart ", file.string(),
+                " continues the scene --scale ", scale, ", not --scale ", o.scale,
+                " (leave --scale out, or start a new run)");
+  bpcm::require(!o.dim_given || dim == o.dim, program, ": --restart ", file.string(),
+                " continues the scene --dim ", dim, ", not --dim ", o.dim,
+                " (leave --dim out, or start a new run)");
+  o.scale = scale;
+  o.dim = dim;
+}
+
 /// Parses `[--scale small|paper] [--time S] [--out DIR] [--frames N] [--threads N]
-/// [--no-plots] [--checkpoint-every S] [--restart FILE]` and, if `with_dim`, `[--dim 2|3]`.
+/// [--no-plots] [--checkpoint-every S] [--restart FILE]` and, if `with_dim`, `[--dim 2|3]`;
+/// with --restart the scene options come from the checkpoint (adopt_checkpoint_scene).
 inline options parse(const std::string& program, int argc, char** argv, bool with_dim) {
   options o;
   o.out = fs::path("out") / program;
@@ -76,6 +109,7 @@ inline options parse(const std::string& program, int argc, char** argv, bool wit
                                         (with_dim ? " [--dim 2|3]" : ""));
   c.option("--scale", [&](const std::string& v) {
     o.scale = c.choice("--scale", v, {"small", "paper"});
+    o.scale_given = true;
   });
   c.option("--time", [&](const std::string& v) { o.time = c.positive("--time", v); });
   c.option("--out", [&](const std::string& v) { o.out = v; });
@@ -87,10 +121,13 @@ inline options parse(const std::string& program, int argc, char** argv, bool wit
   });
   c.flag("--no-plots", [&] { o.plots = false; });
   if (with_dim)
-    c.option("--dim",
-             [&](const std::string& v) { o.dim = static_cast<int>(c.integer("--dim", v, 2, 3)); });
+    c.option("--dim", [&](const std::string& v) {
+      o.dim = static_cast<int>(c.integer("--dim", v, 2, 3));
+      o.dim_given = true;
+    });
   o.restart.add_to(c);
   c.parse(argc, argv);
+  if (o.restart.restarting()) adopt_checkpoint_scene(o, program);
 #if defined(_OPENMP)
   omp_set_num_threads(o.threads);
 #endif
@@ -210,6 +247,7 @@ std::pair<double, double> run(Model& m, const std::string& name, const options& 
     x.put("frame_times", frames.times());
     x.put("bonds_ever", bonds.ever());
     x.put("mass_initial", mass0);
+    x.put("scene", scene_record(o));
     x.put("globals_bytes", static_cast<std::uint64_t>(globals.csv().bytes()));
     x.put("points_bytes", static_cast<std::uint64_t>(monitor.csv().bytes()));
   };

@@ -7,6 +7,7 @@
 #include <bpcm/solve/model.hpp>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 using namespace bpcm;
 
@@ -201,10 +202,11 @@ TEST_CASE(
   CHECK_THROWS_WITH(restore(bytes),
                     "bpcm: ck.bpcm: byte 0: not a bpcm checkpoint (no BPCMCKPT magic)");
   bytes = good;
-  bytes[8] = 9;
-  CHECK_THROWS_WITH(restore(bytes),
-                    "bpcm: ck.bpcm: byte 8: checkpoint format version 9, this "
-                    "build reads version 8");
+  bytes[8] = static_cast<unsigned char>(checkpoint_version + 1);
+  const std::string newer = "bpcm: ck.bpcm: byte 8: checkpoint format version " +
+                            std::to_string(checkpoint_version + 1) + ", this build reads version " +
+                            std::to_string(checkpoint_version);
+  CHECK_THROWS_WITH(restore(bytes), newer.c_str());
   bytes = good;
   bytes[12] = 3;
   CHECK_THROWS_WITH(restore(bytes),
@@ -258,6 +260,25 @@ TEST_CASE("a checkpoint carries the run's extras: observers' cursors saved and r
                     doctest::Contains("record 'frame_times' holds 3 values, expected 1"));
   CHECK_THROWS_WITH(back.get_all<std::uint64_t>("note"),
                     doctest::Contains("record 'note' holds 9 bytes, not a whole number of 8-byte"));
+  // The extras alone, without a model (what a program reads before it builds its scene); the
+  // file is still checked: a flipped byte in the model's part is a checksum mismatch.
+  const checkpoint_extras alone = read_checkpoint_extras(path);
+  CHECK(alone.records() == back.records());
+  CHECK(alone.source == path.string());
+  {
+    std::vector<char> bytes;
+    {
+      std::ifstream in(path, std::ios::binary);
+      bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    bytes[bytes.size() - 20] ^= 1;
+    const auto flipped = scratch("extras_flipped.bpcm");
+    std::ofstream(flipped, std::ios::binary).write(bytes.data(), static_cast<long>(bytes.size()));
+    CHECK_THROWS_WITH(read_checkpoint_extras(flipped),
+                      doctest::Contains("checksum mismatch (the file is corrupted)"));
+  }
+  CHECK_THROWS_WITH(read_checkpoint_extras(scratch("missing.bpcm")),
+                    doctest::Contains("missing.bpcm: cannot open for reading"));
   // Without an extras target the records are skipped; a checkpoint without extras has none.
   CHECK_NOTHROW(read_checkpoint(r, path));
   write_checkpoint(m, path);

@@ -57,7 +57,17 @@ TEST_CASE("csv writer continues a history from the length it had at a checkpoint
   CHECK_THROWS_WITH(bpcm::csv_writer(path, {"t", "x"}, 1000),
                     doctest::Contains("it has 19 bytes, fewer than the 1000 written up to the "
                                       "checkpoint"));
-  CHECK_THROWS_WITH(bpcm::csv_writer(path.parent_path() / "no_such.csv", {"t", "x"}, 4),
-                    doctest::Contains("no_such.csv: cannot continue the history: the file is "
-                                      "missing"));
+  // A restart into a folder without the history starts it there, header first.
+  const auto fresh = path.parent_path() / "fresh_folder" / "resumed.csv";
+  std::filesystem::remove_all(fresh.parent_path());
+  {
+    bpcm::csv_writer csv(fresh, {"t", "x"}, at_checkpoint);
+    CHECK_FALSE(csv.continued());
+    csv.row({0.5, 2.75});
+  }
+  std::ifstream again(fresh);
+  std::stringstream started;
+  started << again.rdbuf();
+  CHECK(started.str() == "t,x\n0.5,2.75\n");
+  CHECK(bpcm::csv_writer(path, {"t", "x"}, at_checkpoint).continued());
 }

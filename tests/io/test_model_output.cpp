@@ -154,3 +154,54 @@ TEST_CASE("point monitor rejects a node that does not exist, naming it") {
   CHECK_THROWS_WITH(bpcm::point_monitor(dir / "p.csv", {1, 2}, {"P"}, 2),
                     doctest::Contains("1 labels for 2 nodes"));
 }
+
+TEST_CASE("model frames resume in their folder, start again in a new one, refuse a gap") {
+  const fs::path first = fs::path(BPCM_TEST_BINARY_DIR) / "frames_resume_first";
+  const fs::path other = fs::path(BPCM_TEST_BINARY_DIR) / "frames_resume_other";
+  fs::remove_all(first);
+  fs::remove_all(other);
+  bpcm::model<cluster_2d> m;
+  build(m);
+  m.set_time_step(1e-4);
+  std::vector<double> times;
+  {
+    bpcm::model_frames frames(first, "run");
+    m.run_until(0.005, bpcm::every(0.0025, frames));
+    REQUIRE(frames.frames() == 3);
+    times = frames.times();
+  }
+  auto listed = [](const fs::path& pvd) {  // the .pvd's entries: two per frame
+    const std::string t = text_of(pvd);
+    std::size_t n = 0;
+    for (auto at = t.find("<DataSet "); at != std::string::npos; at = t.find("<DataSet ", at + 1))
+      ++n;
+    return n;
+  };
+
+  // In its own folder: the three frames are listed again and the next one is number 3.
+  {
+    bpcm::model_frames frames(first, "run");
+    frames.resume(times);
+    frames.write(m);
+    CHECK(frames.frames() == 4);
+    CHECK(fs::exists(first / "run_blocks_00003.vtu"));
+    CHECK(listed(first / "run.pvd") == 8);
+  }
+  // In a folder without the earlier frames: the series starts there and numbers on.
+  {
+    bpcm::model_frames frames(other, "run");
+    frames.resume(times);
+    frames.write(m);
+    CHECK(fs::exists(other / "run_blocks_00003.vtu"));
+    CHECK_FALSE(fs::exists(other / "run_blocks_00000.vtu"));
+    const std::string pvd = text_of(other / "run.pvd");
+    CHECK(pvd.find("run_blocks_00003.vtu") != std::string::npos);
+    CHECK(listed(other / "run.pvd") == 2);
+  }
+  // A frame missing after one that is there is a damaged series.
+  fs::remove(first / "run_particles_00001.vtu");
+  bpcm::model_frames damaged(first, "run");
+  const std::string gap = "cannot resume the series, frame 1 (" +
+                          (first / "run_particles_00001.vtu").string() + ") is missing";
+  CHECK_THROWS_WITH(damaged.resume(times), doctest::Contains(gap.c_str()));
+}

@@ -15,12 +15,14 @@
 ///         12     4  dimension D
 ///         16     8  layout fingerprint of the Config's stored types
 ///         24     8  payload size n
-///         32     n  payload (the fields in the order of checkpoint_access::fields)
+///         32     n  payload: the run's extras, then the model's fields (checkpoint_access)
 ///     32 + n     8  FNV-1a 64 checksum of bytes [0, 32 + n)
 ///
-/// The payload ends with the run's extras (checkpoint_extras): named byte records that the
+/// The payload starts with the run's extras (checkpoint_extras): named byte records that the
 /// observers of a run need to continue their outputs (frame times, lengths of the CSV histories,
-/// bonds seen intact); the model itself does not read them.
+/// bonds seen intact) and what a program needs to rebuild the scene the model lives in; the model
+/// itself does not read them. They come first so that read_checkpoint_extras() can read them
+/// without a model, before a program builds its scene.
 ///
 /// A file that is too short, has another magic, version, dimension or configuration, a checksum
 /// that does not match, or an inconsistent payload is rejected with a bpcm::error that names the
@@ -51,8 +53,8 @@
 namespace bpcm {
 
 // 2: the extras section; 3: replacement records carry their preload energy; 7: the contact
-// states of both laws carry their dashpot credit.
-inline constexpr std::uint32_t checkpoint_version = 8;
+// states of both laws carry their dashpot credit; 9: the extras lead the payload.
+inline constexpr std::uint32_t checkpoint_version = 9;
 inline constexpr std::size_t checkpoint_header_size = 32;
 
 namespace detail {
@@ -310,6 +312,8 @@ struct checkpoint_access {
     using E = typename M::element_type;
     using L = typename M::block_law_type;
     using body_type = block_body<L>;
+    checkpoint_extras read_extras;
+    load_extras(r, &read_extras);
     std::size_t at = r.position();
     std::uint64_t body_count = 0;
     r.get(body_count, "body count");
@@ -477,8 +481,6 @@ struct checkpoint_access {
     load_history(block_history, r, "block contact history");
     std::vector<std::pair<index, voigt>> pending;
     r.get(pending, "pending generated-contact stresses");
-    checkpoint_extras read_extras;
-    load_extras(r, &read_extras);
     r.check(r.done(), r.position(), "payload has trailing bytes");
 
     // Rebuild the block system through add_body (which also builds the node–element incidence),
@@ -578,8 +580,8 @@ std::vector<unsigned char> checkpoint_bytes(const model<Config>& m,
                                             const checkpoint_extras* extras = nullptr) {
   using M = model<Config>;
   detail::checkpoint_writer payload;
-  checkpoint_access::save(m, payload);
   checkpoint_access::save_extras(extras, payload);
+  checkpoint_access::save(m, payload);
   detail::checkpoint_writer out;
   out.bytes.insert(out.bytes.end(), std::begin(detail::checkpoint_magic),
                    std::end(detail::checkpoint_magic));
@@ -592,6 +594,51 @@ std::vector<unsigned char> checkpoint_bytes(const model<Config>& m,
   return std::move(out.bytes);
 }
 
+namespace detail {
+
+/// The first checks of checkpoint bytes: long enough for a header and a checksum, the magic, the
+/// format version (each failure a bpcm::error naming `source` and the byte).
+inline void check_header(std::span<const unsigned char> bytes, const std::string& source) {
+  require(bytes.size() >= checkpoint_header_size + 8, source, ": byte ", bytes.size(),
+          ": truncated: ", bytes.size(), " bytes, a checkpoint has at least ",
+          checkpoint_header_size + 8);
+  require(std::memcmp(bytes.data(), checkpoint_magic, 8) == 0, source,
+          ": byte 0: not a bpcm checkpoint (no BPCMCKPT magic)");
+  std::uint32_t version = 0;
+  std::memcpy(&version, bytes.data() + 8, sizeof version);
+  require(version == checkpoint_version, source, ": byte 8: checkpoint format version ", version,
+          ", this build reads version ", checkpoint_version);
+}
+
+/// The payload of checkpoint bytes after the checks that need no model: the header's, then the
+/// payload size and the checksum.
+inline std::span<const unsigned char> checked_payload(std::span<const unsigned char> bytes,
+                                                      const std::string& source) {
+  check_header(bytes, source);
+  std::uint64_t size = 0;
+  std::memcpy(&size, bytes.data() + 24, sizeof size);
+  const std::size_t body = bytes.size() - checkpoint_header_size - 8;
+  require(size <= body, source, ": byte ", bytes.size(), ": truncated: the payload has ", body,
+          " of its ", size, " bytes");
+  require(size == body, source, ": byte ", checkpoint_header_size + size + 8, ": ", body - size,
+          " bytes after the end of the checkpoint");
+  std::uint64_t stored = 0;
+  std::memcpy(&stored, bytes.data() + checkpoint_header_size + size, sizeof stored);
+  const std::uint64_t computed = fnv1a(bytes.first(checkpoint_header_size + size));
+  require(stored == computed, source, ": byte ", checkpoint_header_size + size,
+          ": checksum mismatch (the file is corrupted)");
+  return bytes.subspan(checkpoint_header_size, size);
+}
+
+inline std::vector<unsigned char> read_file_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  require(in.good(), "checkpoint ", path.string(), ": cannot open for reading");
+  return std::vector<unsigned char>((std::istreambuf_iterator<char>(in)),
+                                    std::istreambuf_iterator<char>());
+}
+
+}  // namespace detail
+
 /// Restores `m` from checkpoint bytes; `source` names them in errors. `m` must have the same
 /// Config as the model that wrote them; everything it held before is replaced. On error `m` is
 /// left as it was. The extras section goes into `extras` if given.
@@ -600,40 +647,33 @@ void restore_checkpoint(model<Config>& m, std::span<const unsigned char> bytes,
                         const std::string& source = "checkpoint",
                         checkpoint_extras* extras = nullptr) {
   using M = model<Config>;
-  auto header_field = [&](std::size_t offset, auto& value) {
-    std::memcpy(&value, bytes.data() + offset, sizeof value);
-  };
-  require(bytes.size() >= checkpoint_header_size + 8, source, ": byte ", bytes.size(),
-          ": truncated: ", bytes.size(), " bytes, a checkpoint has at least ",
-          checkpoint_header_size + 8);
-  require(std::memcmp(bytes.data(), detail::checkpoint_magic, 8) == 0, source,
-          ": byte 0: not a bpcm checkpoint (no BPCMCKPT magic)");
-  std::uint32_t version = 0, dim = 0;
-  std::uint64_t fingerprint = 0, size = 0;
-  header_field(8, version);
-  header_field(12, dim);
-  header_field(16, fingerprint);
-  header_field(24, size);
-  require(version == checkpoint_version, source, ": byte 8: checkpoint format version ", version,
-          ", this build reads version ", checkpoint_version);
+  detail::check_header(bytes, source);
+  std::uint32_t dim = 0;
+  std::uint64_t fingerprint = 0;
+  std::memcpy(&dim, bytes.data() + 12, sizeof dim);
+  std::memcpy(&fingerprint, bytes.data() + 16, sizeof fingerprint);
   require(dim == static_cast<std::uint32_t>(M::D), source, ": byte 12: a ", dim,
           "D checkpoint cannot restore a ", M::D, "D model");
   require(fingerprint == checkpoint_access::fingerprint<M>(), source,
           ": byte 16: written by a model of another configuration (element, laws, generation or "
           "damping differ)");
-  const std::size_t body = bytes.size() - checkpoint_header_size - 8;
-  require(size <= body, source, ": byte ", bytes.size(), ": truncated: the payload has ", body,
-          " of its ", size, " bytes");
-  require(size == body, source, ": byte ", checkpoint_header_size + size + 8, ": ", body - size,
-          " bytes after the end of the checkpoint");
-  std::uint64_t stored = 0;
-  header_field(checkpoint_header_size + size, stored);
-  const std::uint64_t computed = detail::fnv1a(bytes.first(checkpoint_header_size + size));
-  require(stored == computed, source, ": byte ", checkpoint_header_size + size,
-          ": checksum mismatch (the file is corrupted)");
-  detail::checkpoint_reader reader(bytes.subspan(checkpoint_header_size, size), source,
+  detail::checkpoint_reader reader(detail::checked_payload(bytes, source), source,
                                    checkpoint_header_size);
   checkpoint_access::load(m, reader, extras);
+}
+
+/// The extras of a checkpoint file alone, read without a model (they lead the payload): what a
+/// program needs to know before it builds the scene that the checkpoint is restored into. The
+/// file's size, magic, version and checksum are checked as by read_checkpoint; its dimension and
+/// configuration are checked when the model is restored.
+inline checkpoint_extras read_checkpoint_extras(const std::filesystem::path& path) {
+  const std::vector<unsigned char> bytes = detail::read_file_bytes(path);
+  detail::checkpoint_reader reader(detail::checked_payload(bytes, path.string()), path.string(),
+                                   checkpoint_header_size);
+  checkpoint_extras extras;
+  checkpoint_access::load_extras(reader, &extras);
+  extras.source = path.string();
+  return extras;
 }
 
 /// Writes the checkpoint atomically: into `<path>.tmp`, flushed to disk, then renamed over
@@ -669,11 +709,7 @@ void write_checkpoint(const model<Config>& m, const std::filesystem::path& path,
 template <class Config>
 void read_checkpoint(model<Config>& m, const std::filesystem::path& path,
                      checkpoint_extras* extras = nullptr) {
-  std::ifstream in(path, std::ios::binary);
-  require(in.good(), "checkpoint ", path.string(), ": cannot open for reading");
-  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                         std::istreambuf_iterator<char>());
-  restore_checkpoint(m, bytes, path.string(), extras);
+  restore_checkpoint(m, detail::read_file_bytes(path), path.string(), extras);
 }
 
 /// Observer for model::run_until: a checkpoint every `interval` seconds of simulated time, into

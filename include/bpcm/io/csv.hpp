@@ -2,7 +2,7 @@
 /// \file
 /// CSV histories (monitors): a header line, then one row per sample. Rows are flushed as they are
 /// written, so a run that stops early keeps every sample taken so far, and a restarted run can
-/// continue a history from the length it had at the checkpoint.
+/// continue a history from the length it had at the checkpoint (or start one in a new folder).
 
 #include <cstdint>
 #include <filesystem>
@@ -26,15 +26,25 @@ class csv_writer {
     out_ << header() << std::flush;
   }
 
-  /// Continues the history of an existing file (a restarted run): keeps its first `keep` bytes,
-  /// the header and the rows written up to the checkpoint (rows that the stopped run wrote after
-  /// it are dropped), and appends. The file's header must be this one.
+  /// Continues the history of a file (a restarted run): keeps its first `keep` bytes, the
+  /// header and the rows written up to the checkpoint (rows that the stopped run wrote after it
+  /// are dropped), and appends. The file's header must be this one. Where the file does not
+  /// exist (a restart into another folder) the history starts there, at the restart, with the
+  /// header; continued() tells which.
   csv_writer(const std::filesystem::path& path, std::vector<std::string> columns,
              std::uintmax_t keep)
       : path_(path), columns_(std::move(columns)) {
     std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) {
+      if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+      out_.open(path, std::ios::trunc);
+      require(static_cast<bool>(out_), "cannot open ", path.string(), " for writing");
+      out_.precision(12);
+      out_ << header() << std::flush;
+      return;
+    }
     const std::uintmax_t size = std::filesystem::file_size(path, ec);
-    require(!ec, path.string(), ": cannot continue the history: the file is missing");
+    require(!ec, path.string(), ": cannot continue the history: ", ec.message());
     require(size >= keep, path.string(), ": cannot continue the history: it has ", size,
             " bytes, fewer than the ", keep, " written up to the checkpoint");
     std::string first;
@@ -50,7 +60,11 @@ class csv_writer {
     out_.open(path, std::ios::app);
     require(static_cast<bool>(out_), "cannot open ", path.string(), " for appending");
     out_.precision(12);
+    continued_ = true;
   }
+
+  /// Whether this writer continues an earlier history (false: a new file).
+  bool continued() const { return continued_; }
 
   /// Appends one row; it must have one value per column.
   void row(std::initializer_list<double> values) { row(std::vector<double>(values)); }
@@ -75,6 +89,7 @@ class csv_writer {
   std::filesystem::path path_;
   std::vector<std::string> columns_;
   std::ofstream out_;
+  bool continued_ = false;
 };
 
 }  // namespace bpcm

@@ -127,19 +127,27 @@ class model_frames {
 
   /// Continues a series after a restart: frames 0 .. times.size() − 1, written by the run that
   /// was checkpointed, are registered again at their times and the next frame gets the next
-  /// number (later frames of the stopped run are overwritten as the run reaches them).
+  /// number (later frames of the stopped run are overwritten as the run reaches them). Frames
+  /// missing from this folder at the start of the series are left out of the .pvd (a restart
+  /// into another folder, or a chain of them, lists the frames its folder has); a frame missing
+  /// after one that is there is a damaged series and an error.
   void resume(const std::vector<double>& times) {
     require(frames_ == 0, "model_frames: resume before the first frame, ", frames_, " written");
+    bool present_before = false;
     for (std::size_t i = 0; i < times.size(); ++i) {
       const std::string n = detail::frame_number(i);
       std::vector<std::filesystem::path> parts{dir_ / (prefix_ + "_blocks_" + n + ".vtu"),
                                                dir_ / (prefix_ + "_particles_" + n + ".vtu")};
       if (contacts_) parts.push_back(dir_ / (prefix_ + "_contacts_" + n + ".vtu"));
-      for (std::size_t k = 0; k < parts.size(); ++k) {
-        require(std::filesystem::exists(parts[k]), "model_frames: cannot resume the series, frame ",
-                i, " (", parts[k].string(), ") is missing");
+      std::size_t present = 0;
+      for (const auto& part : parts) present += std::filesystem::exists(part) ? 1 : 0;
+      if (present == 0 && !present_before) continue;
+      for (const auto& part : parts)
+        require(std::filesystem::exists(part), "model_frames: cannot resume the series, frame ", i,
+                " (", part.string(), ") is missing");
+      for (std::size_t k = 0; k < parts.size(); ++k)
         series_.add(times[i], parts[k], static_cast<int>(k));
-      }
+      present_before = true;
     }
     frames_ = times.size();
     times_ = times;
