@@ -4,8 +4,9 @@
     plot_frames.py DIR --prefix NAME [--max-frames N] [--range XMIN XMAX YMIN YMAX]
 
 Reads DIR/NAME_blocks_*.vtu and DIR/NAME_particles_*.vtu (written by bpcm::model_frames) with
-meshio and draws each frame as blocks (filled triangles; in 3D the triangle faces seen from +z)
-and particles (discs) coloured by displacement magnitude, on one colour scale for the whole run,
+meshio and draws each frame as blocks (filled triangles, each body outlined; in 3D the triangle faces
+seen from +z) and particles (discs), coloured by displacement magnitude on one scale for the
+whole run: soil in viridis, blocks in a warm map of their own, fixed bodies in grey,
 into DIR/png/NAME_NNNNN.png. The monitors DIR/points.csv (P1..Pn: displacement and speed against
 time, like the paper's Fig. 11) and DIR/globals.csv (kinetic energy, particles, broken bonds) go
 to DIR/png/NAME_points.png and DIR/png/NAME_globals.png."""
@@ -20,7 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import meshio  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.collections import EllipseCollection, PolyCollection  # noqa: E402
+from matplotlib.collections import EllipseCollection, LineCollection, PolyCollection  # noqa: E402
 
 
 def read(path):
@@ -45,39 +46,82 @@ def cells_of(mesh, kind):
 
 def block_polygons(mesh):
     """Live triangles (2D) or the faces of live tetrahedra projected on x-y (3D side view),
-    with the mean displacement magnitude of their nodes."""
+    with the mean displacement magnitude of their nodes and the body of each."""
     alive = np.concatenate([np.asarray(a).ravel() for a in mesh.cell_data.get("alive", [])])
+    body = np.concatenate([np.asarray(a).ravel() for a in mesh.cell_data.get("body", [])])
     disp = np.linalg.norm(np.asarray(mesh.point_data["displacement"]), axis=1)
     xy = np.asarray(mesh.points)[:, :2]
     tri = cells_of(mesh, "triangle")
+    if len(body) != len(alive):
+        body = np.zeros(len(alive), dtype=int)
     if len(tri) == 0:
         tets = cells_of(mesh, "tetra")
-        keep = tets[alive[: len(tets)] > 0.5] if len(alive) else tets
+        live = alive[: len(tets)] > 0.5 if len(alive) else np.ones(len(tets), bool)
+        keep, kb = tets[live], body[: len(tets)][live] if len(body) else np.zeros(live.sum(), int)
         tri = np.concatenate([keep[:, [0, 1, 2]], keep[:, [0, 1, 3]], keep[:, [0, 2, 3]],
                               keep[:, [1, 2, 3]]]) if len(keep) else np.zeros((0, 3), int)
+        tb = np.tile(kb, 4)
     else:
-        tri = tri[alive > 0.5] if len(alive) else tri
-    return xy[tri], disp[tri].mean(axis=1) if len(tri) else np.zeros(0)
+        live = alive > 0.5 if len(alive) else np.ones(len(tri), bool)
+        tri, tb = tri[live], (body[live] if len(body) else np.zeros(live.sum(), int))
+    return xy[tri], disp[tri].mean(axis=1) if len(tri) else np.zeros(0), tb, tri, xy
 
 
-def draw(ax, blocks, particles, vmax, limits):
-    cmap = plt.get_cmap("viridis")
+def fixed_bodies(mesh):
+    """Bodies none of whose nodes has moved: the bed and other fixed blocks, drawn in grey."""
+    disp = np.linalg.norm(np.asarray(mesh.point_data["displacement"]), axis=1)
+    body = np.concatenate([np.asarray(a).ravel() for a in mesh.cell_data.get("body", [])])
+    cells = [b.data for b in mesh.cells if b.type in ("triangle", "tetra")]
+    if not cells or len(body) != sum(len(c) for c in cells):
+        return set()
+    moved = {}
+    for c, b in zip(np.concatenate(cells), body):
+        moved[int(b)] = moved.get(int(b), False) or bool(disp[c].max() > 0.0)
+    return {b for b, m in moved.items() if not m}
+
+
+def outline(tri, tb, xy):
+    """Segments of the boundary of each body (edges that only one of its triangles has), so a
+    block stands out from the soil around it and from the blocks it touches."""
+    count = {}
+    for t, b in zip(tri, tb):
+        for i, j in ((0, 1), (1, 2), (2, 0)):
+            key = (int(b), min(t[i], t[j]), max(t[i], t[j]))
+            count[key] = count.get(key, 0) + 1
+    return [xy[[i, j]] for (_, i, j), n in count.items() if n == 1]
+
+
+# Soil (particles) in viridis, rock blocks in a warm map that starts at a light orange, so even
+# a block at rest stands out from soil at rest; fixed bodies (the bed) in grey.
+SOIL_MAP, BLOCK_MAP, FIXED_GREY = "viridis", "YlOrBr", "0.72"
+
+
+def draw(ax, blocks, particles, vmax, limits, fixed):
     norm = matplotlib.colors.Normalize(0.0, vmax)
-    polys, colours = block_polygons(blocks)
+    soil, rock = plt.get_cmap(SOIL_MAP), plt.get_cmap(BLOCK_MAP)
+    polys, colours, tb, tri, xy = block_polygons(blocks)
     if len(polys):
-        ax.add_collection(PolyCollection(polys, facecolors=cmap(norm(colours)),
-                                         edgecolors="k", linewidths=0.15))
+        faces = rock(0.2 + 0.8 * norm(colours))
+        is_fixed = np.array([int(b) in fixed for b in tb], dtype=bool)
+        faces[is_fixed] = matplotlib.colors.to_rgba(FIXED_GREY)
+        ax.add_collection(PolyCollection(polys, facecolors=faces, edgecolors="0.35",
+                                         linewidths=0.1))
+        if blocks.cells and cells_of(blocks, "triangle").size:
+            ax.add_collection(LineCollection(outline(tri, tb, xy), colors="k", linewidths=0.7))
     if particles is not None and len(particles.points):
         xy = np.asarray(particles.points)[:, :2]
         r = np.asarray(particles.point_data["radius"]).ravel()
         d = np.linalg.norm(np.asarray(particles.point_data["displacement"]), axis=1)
         ax.add_collection(EllipseCollection(2 * r, 2 * r, np.zeros_like(r), units="xy",
                                             offsets=xy, offset_transform=ax.transData,
-                                            facecolors=cmap(norm(d)), edgecolors="none"))
+                                            facecolors=soil(norm(d)), edgecolors="none"))
     ax.set_xlim(limits[0], limits[1])
     ax.set_ylim(limits[2], limits[3])
     ax.set_aspect("equal")
-    return matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap)
+    rock_scale = matplotlib.colors.LinearSegmentedColormap.from_list(
+        "rock", rock(np.linspace(0.2, 1.0, 256)))
+    return (matplotlib.cm.ScalarMappable(norm=norm, cmap=soil),
+            matplotlib.cm.ScalarMappable(norm=norm, cmap=rock_scale))
 
 
 def read_series(path):
@@ -160,12 +204,15 @@ def main():
         pad = 0.02 * (hi - lo).max()
         limits = [lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad]
     times = read_times(args.folder, args.prefix)
+    fixed = fixed_bodies(last_b)
     for i in chosen:
-        fig, ax = plt.subplots(figsize=(10, 4.2))
+        fig, (ax, cax_rock, cax_soil) = plt.subplots(
+            1, 3, figsize=(11, 4.2), gridspec_kw={"width_ratios": [60, 1, 1]})
         b = meshio.read(blocks[i])
         p = read(particles[i]) if i < len(particles) else None
-        sm = draw(ax, b, p, vmax, limits)
-        fig.colorbar(sm, ax=ax, label="displacement (m)", shrink=0.8)
+        soil, rock = draw(ax, b, p, vmax, limits, fixed)
+        fig.colorbar(rock, cax=cax_rock, label="blocks: displacement (m)")
+        fig.colorbar(soil, cax=cax_soil, label="soil: displacement (m)")
         title = f"{args.prefix}, frame {i}"
         if i < len(times):
             title += f", t = {times[i]:.3g} s"
