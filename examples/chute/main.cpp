@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/cli.hpp"
 #include "bpcm/core/error.hpp"
 #include "bpcm/detect/pocm.hpp"
 #include "bpcm/io/lammps_data.hpp"
@@ -54,35 +55,27 @@ struct options {
 
 options parse(int argc, char** argv) {
   options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto value = [&]() -> std::string {
-      bpcm::require(i + 1 < argc, "bpcm_chute: option '", a, "' needs a value");
-      return argv[++i];
-    };
-    if (a == "--data") {
-      o.data = value();
-    } else if (a == "--steps") {
-      o.steps = std::stol(value());
-    } else if (a == "--dim") {
-      o.dim = std::stoi(value());
-    } else if (a == "--skin") {
-      o.skin = std::stod(value());
-    } else if (a == "--orientation") {
-      o.orientation = true;
-    } else if (a == "--sort") {
-      o.sort_every = std::stol(value());
-    } else if (a == "--chunk") {
-      o.chunk = std::stoul(value());
-    } else if (a == "--shuffle") {
-      o.shuffle = static_cast<unsigned>(std::stoul(value()));
-    } else {
-      bpcm::fail("bpcm_chute: unknown option '", a, "'");
-    }
-  }
+  examples::command_line c("bpcm_chute",
+                           "bpcm_chute --data FILE [--steps 1000] [--dim 2|3] [--skin 0.1] "
+                           "[--sort N] [--shuffle SEED] [--orientation] [--chunk N]");
+  c.option("--data", [&](const std::string& v) { o.data = v; });
+  c.option("--steps",
+           [&](const std::string& v) { o.steps = c.integer("--steps", v, 1, 1L << 40); });
+  c.option("--dim",
+           [&](const std::string& v) { o.dim = static_cast<int>(c.integer("--dim", v, 2, 3)); });
+  c.option("--skin", [&](const std::string& v) { o.skin = c.number("--skin", v); });
+  c.flag("--orientation", [&] { o.orientation = true; });
+  c.option("--sort",
+           [&](const std::string& v) { o.sort_every = c.integer("--sort", v, 0, 1L << 40); });
+  c.option("--chunk", [&](const std::string& v) {
+    o.chunk = static_cast<std::size_t>(c.integer("--chunk", v, 0, 1L << 40));
+  });
+  c.option("--shuffle", [&](const std::string& v) {
+    o.shuffle = static_cast<unsigned>(c.integer("--shuffle", v, 0, 4294967295LL));
+  });
+  c.parse(argc, argv);
   bpcm::require(!o.data.empty(), "bpcm_chute: --data FILE is required");
-  bpcm::require(o.steps > 0, "bpcm_chute: --steps must be positive, got ", o.steps);
-  bpcm::require(o.dim == 2 || o.dim == 3, "bpcm_chute: --dim must be 2 or 3, got ", o.dim);
+  bpcm::require(o.skin >= 0.0, "bpcm_chute: --skin must be >= 0, got ", o.skin);
   return o;
 }
 
@@ -158,11 +151,8 @@ int run(const options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
+  return examples::guarded_main([&] {
     const options o = parse(argc, argv);
     return o.dim == 2 ? run<2>(o) : run<3>(o);
-  } catch (const std::exception& e) {
-    std::cerr << "bpcm: " << e.what() << "\n";
-    return 2;
-  }
+  });
 }
