@@ -194,16 +194,14 @@ TEST_CASE("a particle rebounds from a fixed and from a free block with the conta
 }
 
 TEST_CASE(
-    "an FE block dropped on a fixed FE block rebounds with the contact e (2D 1 %, 3D 1.5 %)") {
+    "an FE block dropped on a fixed FE block rebounds with the contact e within 1 %, 2D and 3D") {
   using namespace restitution_test;
   for (double e : {0.2, 0.4, 0.6, 0.8, 1.0}) {
     CAPTURE(e);
     const double b2 = block_on_block<2>(e), b3 = block_on_block<3>(e);
     MESSAGE("input e ", e, ": tri3 2D ", b2, ", tet4 3D ", b3);
     CHECK(std::abs(b2 - e) < 1e-2 * e);
-    // 3D within 1.5 %: without a dashpot (e = 1) the tet4 block already rebounds at 1.002, the
-    // elastic vibration of the block that the impact excites (docs/theory.md §3.5).
-    CHECK(std::abs(b3 - e) < 1.5e-2 * e);
+    CHECK(std::abs(b3 - e) < 1e-2 * e);
   }
 }
 
