@@ -68,6 +68,13 @@ if(bpcm_is_top)
   endif()
 endif()
 
+# The examples' command lines (examples/common/cli.hpp) are parsed by CLI11, header-only
+# (Debian's libcli11-dev); the tests that build the examples' scenes include it too. The library
+# itself does not need it.
+if(BPCM_BUILD_TESTS OR BPCM_BUILD_EXAMPLES)
+  find_package(CLI11 2.1 CONFIG REQUIRED)
+endif()
+
 if(BPCM_BUILD_TESTS)
   enable_testing()
   # Everything a test runs, and nothing else: `make test` builds this target, not `all`, so that

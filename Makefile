@@ -12,7 +12,7 @@ ASAN_OPT ?= -O1
 FUZZ_SECONDS ?= 45
 # clang and libclang-rt-14-dev (libclang_rt.fuzzer) are for the fuzz targets of test-fuzz.
 DEB_PACKAGES := cmake g++ make libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev doctest-dev \
-                libbenchmark-dev python3 python3-matplotlib python3-numpy python3-meshio \
+                libcli11-dev libbenchmark-dev python3 python3-matplotlib python3-numpy python3-meshio \
                 clang libclang-rt-14-dev
 
 .PHONY: deps configure build demo test test-quick test-release test-asan test-fuzz bench format \

@@ -1,13 +1,17 @@
 #pragma once
-// The command line of the example programs: `--name value` options and `--name` switches
-// declared by each program, `--help`, and `bpcm:` errors for anything else:
+// The command line of the example programs, on CLI11 (Debian's libcli11-dev): `--name value`
+// options and `--name` switches declared by each program, `--help` (the synopsis and CLI11's list
+// of options, exit status 0), and `bpcm:` errors for anything else, each naming the program:
 //
 //   bpcm: rsa_slope: unknown option '--x' (usage: rsa_slope [--time SECONDS] ...)
 //   bpcm: rsa_slope: option --time needs a number, got 'abc'
 //   bpcm: rsa_slope: option --time needs a value
 //
-// Parsing runs once at start-up; the handlers are std::function for that reason only.
+// Values are checked by the program's handlers (number, positive, integer, choice below), which
+// CLI11 calls once per option given, the last value winning when one is given twice. Parsing runs
+// once at start-up; the handlers are std::function for that reason only.
 
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -25,7 +29,7 @@ namespace examples {
 
 class command_line {
  public:
-  /// `usage` is the text after "usage: " that --help prints (and unknown options quote).
+  /// `usage` is the synopsis after "usage: " that --help prints (and unknown options quote).
   command_line(std::string program, std::string usage)
       : program_(std::move(program)), usage_(std::move(usage)) {}
 
@@ -42,23 +46,33 @@ class command_line {
   /// Appends to the usage text (for options added by shared helpers).
   void add_usage(const std::string& more) { usage_ += more; }
 
-  /// Applies argv in order; `--help`/`-h` prints the usage and exits with 0.
+  /// Parses argv with CLI11 and calls the handlers; `--help`/`-h` prints the usage and exits
+  /// with 0; anything CLI11 rejects becomes a bpcm::error naming the program.
   void parse(int argc, char** argv) const {
-    for (int i = 1; i < argc; ++i) {
-      const std::string name = argv[i];
-      if (name == "--help" || name == "-h") {
-        std::cout << "usage: " << usage_ << '\n';
-        std::exit(0);
+    CLI::App app("usage: " + usage_, program_);
+    app.allow_extras(true);  // reported below, in the examples' own words
+    for (const auto& e : entries_) {
+      if (e.takes_value) {
+        app.add_option_function<std::string>(e.name, e.on_value)
+            ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast)
+            ->type_name("VALUE");
+      } else {
+        app.add_flag_callback(e.name, e.on_flag);
       }
-      const entry* e = find(name);
-      if (e == nullptr) bpcm::fail(program_, ": unknown option '", name, "' (usage: ", usage_, ")");
-      if (!e->takes_value) {
-        e->on_flag();
-        continue;
-      }
-      bpcm::require(i + 1 < argc, program_, ": option ", name, " needs a value");
-      e->on_value(argv[++i]);
     }
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::CallForHelp&) {
+      std::cout << app.help();
+      std::exit(0);
+    } catch (const CLI::ArgumentMismatch& e) {
+      bpcm::fail(program_, ": option ", option_in(e.what()), " needs a value");
+    } catch (const CLI::ParseError& e) {
+      bpcm::fail(program_, ": ", e.what(), " (usage: ", usage_, ")");
+    }
+    const std::vector<std::string> rest = app.remaining();
+    if (!rest.empty())
+      bpcm::fail(program_, ": unknown option '", rest.front(), "' (usage: ", usage_, ")");
   }
 
   /// A finite number: the whole text must parse.
@@ -111,10 +125,11 @@ class command_line {
     std::function<void(const std::string&)> on_value;
     std::function<void()> on_flag;
   };
-  const entry* find(const std::string& name) const {
+  /// The declared option that a CLI11 message starts with (CLI11 names it first).
+  std::string option_in(const std::string& message) const {
     for (const auto& e : entries_)
-      if (e.name == name) return &e;
-    return nullptr;
+      if (message.rfind(e.name, 0) == 0) return e.name;
+    return message;
   }
   std::string program_;
   std::string usage_;

@@ -34,6 +34,14 @@ if(BPCM_BUILD_TESTS)
   set_tests_properties(example_rsa_slope_rejects_bad_interval PROPERTIES
     PASS_REGULAR_EXPRESSION "bpcm: rsa_slope: option --checkpoint-every needs a number, got '2s'"
     LABELS "example;no_sanitize")
+  add_test(NAME example_rsa_slope_rejects_missing_value COMMAND rsa_slope --time)
+  set_tests_properties(example_rsa_slope_rejects_missing_value PROPERTIES
+    PASS_REGULAR_EXPRESSION "bpcm: rsa_slope: option --time needs a value"
+    LABELS "example;no_sanitize")
+  add_test(NAME example_rsa_slope_help COMMAND rsa_slope --help)
+  set_tests_properties(example_rsa_slope_help PROPERTIES
+    PASS_REGULAR_EXPRESSION "^usage: rsa_slope \\[--scale small\\|paper\\][^\n]*\nUsage: [^\n]*\n\nOptions:\n"
+    LABELS "example;no_sanitize")
   add_test(NAME example_rsa_slope_rejects_missing_restart
            COMMAND rsa_slope --restart ${CMAKE_CURRENT_BINARY_DIR}/no_such_checkpoint.bpcm)
   set_tests_properties(example_rsa_slope_rejects_missing_restart PROPERTIES
