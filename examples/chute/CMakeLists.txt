@@ -7,15 +7,6 @@ if(OpenMP_CXX_FOUND)
 endif()
 target_compile_options(bpcm_chute PRIVATE ${bpcm_warnings} -march=native)
 
-# The command-line contract: --help prints the usage and exits 0; an unknown option exits 2 with
-# one bpcm: message. (The race itself is bench/peers/run_peers.sh.)
-if(BPCM_BUILD_TESTS)
-  add_test(NAME example_chute_help COMMAND bpcm_chute --help)
-  set_tests_properties(example_chute_help PROPERTIES
-    PASS_REGULAR_EXPRESSION "^usage: bpcm_chute --data FILE"
-    LABELS "example;no_sanitize")
-  add_test(NAME example_chute_rejects_unknown COMMAND bpcm_chute --frobnicate 1)
-  set_tests_properties(example_chute_rejects_unknown PROPERTIES
-    PASS_REGULAR_EXPRESSION "^bpcm: bpcm_chute: unknown option '--frobnicate'"
-    LABELS "example;no_sanitize")
-endif()
+# No CTest entry: a test would make this -march=native build part of every `make test`. Its
+# command line is the examples' shared one (examples/common/cli.hpp), whose --help and errors
+# rsa_slope's CTest entries check.
