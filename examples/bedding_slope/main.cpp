@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "../rsa_slope/landslide_cli.hpp"
 #include "bedding_scene.hpp"
 
 namespace {

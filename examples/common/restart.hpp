@@ -22,7 +22,6 @@
 #endif
 
 #include "bpcm/io/checkpoint.hpp"
-#include "cli.hpp"
 
 namespace examples {
 
@@ -30,8 +29,10 @@ struct restart_options {
   double checkpoint_every = 0.0;  ///< seconds of simulated time between checkpoints; 0: none
   std::filesystem::path restart;  ///< the checkpoint to continue from; empty: a fresh run
 
-  /// Declares --checkpoint-every and --restart on `c`.
-  void add_to(command_line& c) {
+  /// Declares --checkpoint-every and --restart on `c` (an examples::command_line, cli.hpp; a
+  /// template so that headers which only run a model need not include the parser).
+  template <class CommandLine>
+  void add_to(CommandLine& c) {
     c.add_usage(" [--checkpoint-every SECONDS] [--restart FILE]");
     c.option("--checkpoint-every", [this, &c](const std::string& v) {
       checkpoint_every = c.positive("--checkpoint-every", v);

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "landslide_cli.hpp"
 #include "rsa_scene.hpp"
 
 int main(int argc, char** argv) {

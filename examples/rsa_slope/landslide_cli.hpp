@@ -1,0 +1,82 @@
+#pragma once
+// The command line of the two landslide examples (rsa_slope, bedding_slope), on the examples'
+// parser (examples/common/cli.hpp, CLI11). Apart from landslide_common.hpp so that the tests,
+// which build the scenes, do not compile the parser.
+
+#include <cstdlib>
+#include <string>
+
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
+#include "../common/cli.hpp"
+#include "bpcm/io/checkpoint.hpp"
+#include "landslide_common.hpp"
+
+namespace landslide {
+
+/// A restart continues the scene its checkpoint was written for: the "scene" record is read
+/// before the scene is built (bpcm::read_checkpoint_extras), its options are taken where the
+/// command line leaves them out, and one given with another value is an error, so a paper-scale
+/// checkpoint is never described and monitored as the small scene.
+inline void adopt_checkpoint_scene(options& o, const std::string& program) {
+  const fs::path& file = o.restart.restart;
+  const std::string scene = bpcm::read_checkpoint_extras(file).get_text("scene");
+  std::string scale;
+  int dim = 0;
+  {
+    const auto s = scene.find("scale="), d = scene.find(" dim=");
+    bpcm::require(s == 0 && d != std::string::npos, program, ": --restart ", file.string(),
+                  ": scene record '", scene, "' is not 'scale=<s> dim=<d>'");
+    scale = scene.substr(6, d - 6);
+    dim = std::atoi(scene.c_str() + d + 5);
+  }
+  bpcm::require(!o.scale_given || scale == o.scale, program, ": --restart ", file.string(),
+                " continues the scene --scale ", scale, ", not --scale ", o.scale,
+                " (leave --scale out, or start a new run)");
+  bpcm::require(!o.dim_given || dim == o.dim, program, ": --restart ", file.string(),
+                " continues the scene --dim ", dim, ", not --dim ", o.dim,
+                " (leave --dim out, or start a new run)");
+  o.scale = scale;
+  o.dim = dim;
+}
+
+/// Parses `[--scale small|paper] [--time S] [--out DIR] [--frames N] [--threads N]
+/// [--no-plots] [--checkpoint-every S] [--restart FILE]` and, if `with_dim`, `[--dim 2|3]`;
+/// with --restart the scene options come from the checkpoint (adopt_checkpoint_scene).
+inline options parse(const std::string& program, int argc, char** argv, bool with_dim) {
+  options o;
+  o.out = fs::path("out") / program;
+  examples::command_line c(program, program +
+                                        " [--scale small|paper] [--time SECONDS] [--out DIR]"
+                                        " [--frames N] [--threads N] [--no-plots]" +
+                                        (with_dim ? " [--dim 2|3]" : ""));
+  c.option("--scale", [&](const std::string& v) {
+    o.scale = c.choice("--scale", v, {"small", "paper"});
+    o.scale_given = true;
+  });
+  c.option("--time", [&](const std::string& v) { o.time = c.positive("--time", v); });
+  c.option("--out", [&](const std::string& v) { o.out = v; });
+  c.option("--frames", [&](const std::string& v) {
+    o.frames = static_cast<int>(c.integer("--frames", v, 1, 100000));
+  });
+  c.option("--threads", [&](const std::string& v) {
+    o.threads = static_cast<int>(c.integer("--threads", v, 1, 1024));
+  });
+  c.flag("--no-plots", [&] { o.plots = false; });
+  if (with_dim)
+    c.option("--dim", [&](const std::string& v) {
+      o.dim = static_cast<int>(c.integer("--dim", v, 2, 3));
+      o.dim_given = true;
+    });
+  o.restart.add_to(c);
+  c.parse(argc, argv);
+  if (o.restart.restarting()) adopt_checkpoint_scene(o, program);
+#if defined(_OPENMP)
+  omp_set_num_threads(o.threads);
+#endif
+  return o;
+}
+
+}  // namespace landslide
