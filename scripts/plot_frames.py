@@ -52,18 +52,19 @@ def block_polygons(mesh):
     disp = np.linalg.norm(np.asarray(mesh.point_data["displacement"]), axis=1)
     xy = np.asarray(mesh.points)[:, :2]
     tri = cells_of(mesh, "triangle")
-    if len(body) != len(alive):
-        body = np.zeros(len(alive), dtype=int)
+    cells = len(cells_of(mesh, "triangle")) or len(cells_of(mesh, "tetra"))
+    if len(body) != cells:  # frames without the body field: one body
+        body = np.zeros(cells, dtype=int)
     if len(tri) == 0:
         tets = cells_of(mesh, "tetra")
         live = alive[: len(tets)] > 0.5 if len(alive) else np.ones(len(tets), bool)
-        keep, kb = tets[live], body[: len(tets)][live] if len(body) else np.zeros(live.sum(), int)
+        keep, kb = tets[live], body[: len(tets)][live]
         tri = np.concatenate([keep[:, [0, 1, 2]], keep[:, [0, 1, 3]], keep[:, [0, 2, 3]],
                               keep[:, [1, 2, 3]]]) if len(keep) else np.zeros((0, 3), int)
         tb = np.tile(kb, 4)
     else:
         live = alive > 0.5 if len(alive) else np.ones(len(tri), bool)
-        tri, tb = tri[live], (body[live] if len(body) else np.zeros(live.sum(), int))
+        tri, tb = tri[live], body[live]
     return xy[tri], disp[tri].mean(axis=1) if len(tri) else np.zeros(0), tb, tri, xy
 
 

@@ -3,7 +3,6 @@
 // parser (examples/common/cli.hpp, CLI11). Apart from landslide_common.hpp so that the tests,
 // which build the scenes, do not compile the parser.
 
-#include <cstdlib>
 #include <string>
 
 #if defined(_OPENMP)
@@ -16,22 +15,15 @@
 
 namespace landslide {
 
-/// A restart continues the scene its checkpoint was written for: the "scene" record is read
-/// before the scene is built (bpcm::read_checkpoint_extras), its options are taken where the
-/// command line leaves them out, and one given with another value is an error, so a paper-scale
+/// A restart continues the scene its checkpoint was written for: its records "scale" and "dim"
+/// are read before the scene is built (bpcm::read_checkpoint_extras), taken where the command
+/// line leaves them out, and one given with another value is an error, so a paper-scale
 /// checkpoint is never described and monitored as the small scene.
 inline void adopt_checkpoint_scene(options& o, const std::string& program) {
   const fs::path& file = o.restart.restart;
-  const std::string scene = bpcm::read_checkpoint_extras(file).get_text("scene");
-  std::string scale;
-  int dim = 0;
-  {
-    const auto s = scene.find("scale="), d = scene.find(" dim=");
-    bpcm::require(s == 0 && d != std::string::npos, program, ": --restart ", file.string(),
-                  ": scene record '", scene, "' is not 'scale=<s> dim=<d>'");
-    scale = scene.substr(6, d - 6);
-    dim = std::atoi(scene.c_str() + d + 5);
-  }
+  const bpcm::checkpoint_extras scene = bpcm::read_checkpoint_extras(file);
+  const std::string scale = scene.get_text("scale");
+  const int dim = scene.get<int>("dim");
   bpcm::require(!o.scale_given || scale == o.scale, program, ": --restart ", file.string(),
                 " continues the scene --scale ", scale, ", not --scale ", o.scale,
                 " (leave --scale out, or start a new run)");

@@ -62,11 +62,6 @@ struct options {
   bool scale_given = false, dim_given = false;  ///< set on the command line (not defaults)
 };
 
-/// The options that choose the scene, as the checkpoint's "scene" record: `scale=<s> dim=<d>`.
-inline std::string scene_record(const options& o) {
-  return "scale=" + o.scale + " dim=" + std::to_string(o.dim);
-}
-
 /// A structured mesh of the convex quadrilateral c0 c1 c2 c3 (counter-clockwise), nx × ny
 /// cells of two triangles, by the bilinear map of the unit square.
 inline bpcm::simplex_mesh<2> quad_mesh(const std::array<bpcm::vec<2>, 4>& c, int nx, int ny) {
@@ -180,7 +175,8 @@ std::pair<double, double> run(Model& m, const std::string& name, const options& 
     x.put("frame_times", frames.times());
     x.put("bonds_ever", bonds.ever());
     x.put("mass_initial", mass0);
-    x.put("scene", scene_record(o));
+    x.put("scale", o.scale);  // the scene, for a restart (landslide_cli.hpp)
+    x.put("dim", o.dim);
     x.put("globals_bytes", static_cast<std::uint64_t>(globals.csv().bytes()));
     x.put("points_bytes", static_cast<std::uint64_t>(monitor.csv().bytes()));
   };

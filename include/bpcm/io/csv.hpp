@@ -19,11 +19,7 @@ class csv_writer {
  public:
   csv_writer(const std::filesystem::path& path, std::vector<std::string> columns)
       : path_(path), columns_(std::move(columns)) {
-    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-    out_.open(path, std::ios::trunc);
-    require(static_cast<bool>(out_), "cannot open ", path.string(), " for writing");
-    out_.precision(12);
-    out_ << header() << std::flush;
+    start();
   }
 
   /// Continues the history of a file (a restarted run): keeps its first `keep` bytes, the
@@ -36,11 +32,7 @@ class csv_writer {
       : path_(path), columns_(std::move(columns)) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) {
-      if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-      out_.open(path, std::ios::trunc);
-      require(static_cast<bool>(out_), "cannot open ", path.string(), " for writing");
-      out_.precision(12);
-      out_ << header() << std::flush;
+      start();
       return;
     }
     const std::uintmax_t size = std::filesystem::file_size(path, ec);
@@ -81,6 +73,14 @@ class csv_writer {
   std::uintmax_t bytes() const { return std::filesystem::file_size(path_); }
 
  private:
+  /// A new file with the header line.
+  void start() {
+    if (path_.has_parent_path()) std::filesystem::create_directories(path_.parent_path());
+    out_.open(path_, std::ios::trunc);
+    require(static_cast<bool>(out_), "cannot open ", path_.string(), " for writing");
+    out_.precision(12);
+    out_ << header() << std::flush;
+  }
   std::string header() const {
     std::string h;
     for (std::size_t i = 0; i < columns_.size(); ++i) h += (i ? "," : "") + columns_[i];
