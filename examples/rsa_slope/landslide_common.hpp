@@ -133,6 +133,22 @@ struct monitor_point {
 /// With `resumed` (the extras of the checkpoint `m` was restored from) the frame series, the
 /// monitors and the bond count continue those of the run that wrote it. Returns the mass
 /// before and after.
+/// An observer that prints the time-step report (model::last_step_report) when another class of
+/// entity comes to set the step than the one that set it before.
+struct step_class_watch {
+  bpcm::step_class last;
+  long long seen = -1;
+  template <class Model>
+  void operator()(const Model& m) {
+    if (m.step_estimates() == seen) return;
+    seen = m.step_estimates();
+    const bpcm::time_step_report& r = m.last_step_report();
+    if (r.governing == last) return;
+    last = r.governing;
+    std::printf("t=%.6g s: %s", m.time, r.to_string().c_str());
+  }
+};
+
 template <class Model>
 std::pair<double, double> run(Model& m, const std::string& name, const options& o, double t_end,
                               double monitor_interval, const std::vector<monitor_point>& points,
@@ -184,12 +200,17 @@ std::pair<double, double> run(Model& m, const std::string& name, const options& 
   auto show_progress = [&](const Model& s) {
     report(bar, s.time, t_end, s.step_count, static_cast<long long>(s.particles.size()));
   };
+  // The time-step report at the start, and again whenever another class sets the step.
+  const bpcm::time_step_report start = m.step_report();
+  std::printf("%s", start.to_string().c_str());
+  step_class_watch watch{start.governing};
   // The checkpoint observer comes last: it saves the cursors of this step's outputs.
   const long long steps0 = m.step_count, broad0 = m.particle_broad_phase_runs();
+  const double time0 = m.time;
   const auto wall0 = std::chrono::steady_clock::now();
   m.run_until(t_end, bonds, bpcm::every(frame_interval, frames, frame_start),
               bpcm::every(monitor_interval, globals, monitor_start),
-              bpcm::every(monitor_interval, monitor, monitor_start), show_progress,
+              bpcm::every(monitor_interval, monitor, monitor_start), show_progress, watch,
               examples::checkpoints(o.restart, o.out, name, cursors));
   const std::chrono::duration<double> wall = std::chrono::steady_clock::now() - wall0;
   bar.finish(m.time, t_end, m.step_count, static_cast<long long>(m.particles.size()));
@@ -206,10 +227,12 @@ std::pair<double, double> run(Model& m, const std::string& name, const options& 
   // Throughput of the stepping loop alone (frames and monitors included, settling and the
   // scene's construction not).
   const long long steps = m.step_count - steps0;
-  std::printf("steps=%lld wall=%.3f s steps_per_s=%.4g time_step=%.4g s broad_phase_runs=%lld\n",
-              steps, wall.count(),
-              wall.count() > 0.0 ? static_cast<double>(steps) / wall.count() : 0.0, m.time_step(),
-              m.particle_broad_phase_runs() - broad0);
+  const double per_wall = wall.count() > 0.0 ? 1.0 / wall.count() : 0.0;
+  std::printf(
+      "steps=%lld wall=%.3f s steps_per_s=%.4g time_step=%.4g s sim_per_wall=%.4g "
+      "broad_phase_runs=%lld\n",
+      steps, wall.count(), static_cast<double>(steps) * per_wall, m.time_step(),
+      (m.time - time0) * per_wall, m.particle_broad_phase_runs() - broad0);
   std::printf("frames=%zu pvd=%s\n", frames.frames(), frames.pvd().string().c_str());
   std::printf("mass_initial=%.17g mass_final=%.17g relative_mass_change=%.3g\n", mass0, mass1,
               std::abs(mass1 - mass0) / mass0);

@@ -27,6 +27,7 @@
 #include "bpcm/core/concepts.hpp"
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/mesh.hpp"
+#include "bpcm/core/step_limit.hpp"
 #include "bpcm/solve/damping.hpp"
 #include "bpcm/solve/parallel.hpp"
 
@@ -110,8 +111,11 @@ class block_system {
   /// block/element_stable_step.hpp (exact for regular simplices, below the limit of any other;
   /// docs/theory.md §2.3), with the element viscosity; without a safety factor: callers multiply
   /// by 0.5–0.8.
-  double critical_time_step() const {
-    double dt = std::numeric_limits<double>::infinity();
+  double critical_time_step() const { return critical_element().critical; }
+
+  /// critical_time_step() and the element (and its body) that sets it.
+  step_limit critical_element() const {
+    step_limit limit;
     for (index e = 0; e < elements.size(); ++e) {
       if (!elements.alive[e]) continue;
       const auto& mat = material_of(e);
@@ -120,10 +124,11 @@ class block_system {
                                  ? viscous_modulus(mat.damping_ratio, L::p_wave_modulus(mat.law),
                                                    mat.density, smallest_altitude<E>(g))
                                  : 0.0;
-      dt = std::min(
-          dt, element_stable_step<E>(g, stiffest_modulus<D, L>(mat.law), mat.density, viscous));
+      const double dt =
+          element_stable_step<E>(g, stiffest_modulus<D, L>(mat.law), mat.density, viscous);
+      if (dt < limit.critical) limit = {dt, step_entity::element, e, elements.body[e]};
     }
-    return dt;
+    return limit;
   }
 
   void clear_forces() { nodes.clear_forces(); }

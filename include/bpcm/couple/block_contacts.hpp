@@ -35,6 +35,7 @@
 #include "bpcm/law/contact_table.hpp"
 #include "bpcm/solve/contact_history.hpp"
 #include "bpcm/solve/parallel.hpp"
+#include "bpcm/solve/time_step.hpp"
 
 namespace bpcm {
 
@@ -80,6 +81,8 @@ class block_contact_set {
   const std::vector<block_contact<D>>& contacts() const { return contacts_; }
   /// The force of every contact of the last forces() on its mother (the son takes the opposite).
   const std::vector<vec<D>>& contact_forces() const { return force_; }
+  /// Contacts of the last detection that started fresh (not carried on from a vanished one).
+  std::size_t formed() const { return history.started(); }
   /// Broad-phase runs of the semi-springs so far.
   long long broad_phase_runs() const { return rebuilds_; }
 
@@ -201,10 +204,11 @@ class block_contact_set {
   /// Adds Σ 2 w (k_n + k_t) / m of every contact to the free nodes it joins (the Gershgorin
   /// bound of solve/time_step.hpp on the nodes).
   void add_springs(block_scene<D> s, const contact_table<params>& table,
-                   std::span<double> node_lambda) const {
+                   stable_step_bound& nodes) const {
     const auto add = [&](index n, double w, double k) {
       if (s.nodes.m[n] > 0.0 && !s.nodes.fully_fixed(n))
-        node_lambda[static_cast<std::size_t>(n)] += 2.0 * w * k / s.nodes.m[n];
+        nodes.add_rate(step_class::block_springs, static_cast<std::size_t>(n),
+                       2.0 * w * k / s.nodes.m[n]);
     };
     for (const block_contact<D>& c : contacts_) {
       const contact_stiffness st =

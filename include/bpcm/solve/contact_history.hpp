@@ -84,6 +84,7 @@ class contact_history {
     next_states_.reserve(keys.size());
     kept_.assign(keys_.size(), 0);
     fresh_.clear();
+    started_ = 0;
     std::size_t old = 0;
     for (std::size_t i = 0; i < keys.size(); ++i) {
       const contact_key& k = keys[i];
@@ -98,6 +99,7 @@ class contact_history {
     }
     for (const std::size_t i : fresh_) {
       const contact_key& k = keys[i];
+      ++started_;
       const auto first =
           std::lower_bound(keys_.begin(), keys_.end(), contact_key{k.a, no_index},
                            [](const contact_key& x, const contact_key& y) { return x.a < y.a; });
@@ -106,6 +108,7 @@ class contact_history {
         if (kept_[o] || it->kind != k.kind || !carries(i, o, *it)) continue;
         next_states_[i] = states_[o];
         kept_[o] = 1;
+        --started_;
         break;
       }
     }
@@ -118,11 +121,15 @@ class contact_history {
     states_.clear();
   }
 
+  /// Contacts of the last merge that started fresh: new, and not carried on from a vanished one.
+  std::size_t started() const { return started_; }
+
  private:
   std::vector<contact_key> keys_, next_keys_;
   std::vector<State> states_, next_states_;
   std::vector<char> kept_;          // merge(): old contacts that persist or were taken over
   std::vector<std::size_t> fresh_;  // merge(): new contacts
+  std::size_t started_ = 0;         // merge(): new contacts that took over no history
 };
 
 }  // namespace bpcm

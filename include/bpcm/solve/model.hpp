@@ -247,21 +247,65 @@ class model {
   /// The stable step: element_safety × the element stable step, and contact_safety × the
   /// spring limit of every contact (particles and block nodes, docs/theory.md §2.3).
   double stable_time_step() {
-    detect();
-    double dt = std::numeric_limits<double>::infinity();
-    if (blocks.elements.size() > 0) dt = settings.element_safety * blocks.critical_time_step();
-    dt = std::min(dt, settings.contact_safety * contact_time_step());
-    require(std::isfinite(dt) && dt > 0.0,
+    const time_step_report r = step_report();
+    require(std::isfinite(r.time_step) && r.time_step > 0.0,
             "no stable time step: the model has no live element and no particle with contact "
             "parameters (add blocks or call set_contact)");
-    return dt;
+    return r.time_step;
   }
+
+  /// Which entity sets the stable step, with the limit of every class (solve/time_step.hpp,
+  /// docs/conventions.md "Time step"): the live elements' stable step, and the Gershgorin
+  /// bound of each class of springs on the particles and block nodes, each contact with its
+  /// own pair's stiffness and masses.
+  time_step_report step_report() {
+    detect();
+    time_step_report r;
+    r.element_safety = settings.element_safety;
+    r.contact_safety = settings.contact_safety;
+    if (blocks.elements.size() > 0) r.elements = blocks.critical_element();
+    stable_step_bound on_particles(static_cast<std::size_t>(particles.size()),
+                                   step_entity::particle);
+    stable_step_bound on_nodes(static_cast<std::size_t>(blocks.nodes.size()), step_entity::node);
+    phase_.detect(scene());
+    phase_.add_springs(scene(), settings.lock_rotation, on_particles, &on_nodes);
+    semi_springs_.add_springs(block_scene_of(), phase_.table(), on_nodes);
+    const auto no_body = [](std::size_t) { return index{-1}; };
+    const auto node_body = [this](std::size_t n) { return body_of_node(static_cast<index>(n)); };
+    r.springs = on_particles.combined(no_body);
+    r.springs.take_min(on_nodes.combined(node_body));
+    r.classes[0] = r.elements;
+    for (int c = 1; c < step_class_count; ++c) {
+      const auto k = static_cast<step_class>(c);
+      r.classes[static_cast<std::size_t>(c)] = on_particles.of(k, no_body);
+      r.classes[static_cast<std::size_t>(c)].take_min(on_nodes.of(k, node_body));
+    }
+    const double by_elements = settings.element_safety * r.elements.critical;
+    const double by_springs = settings.contact_safety * r.springs.critical;
+    if (by_elements <= by_springs) {
+      r.time_step = by_elements;
+      r.governing = step_class::block_elements;
+      r.governing_entity = r.elements;
+    } else {
+      r.time_step = by_springs;
+      r.governing_entity = r.springs;
+      const auto& bound = r.springs.kind == step_entity::particle ? on_particles : on_nodes;
+      r.governing = bound.dominant(static_cast<std::size_t>(r.springs.entity));
+    }
+    return r;
+  }
+
+  /// The report of the last estimate of the stable step (use_stable_time_step(), every
+  /// retime_interval steps, after a replacement, and when a block–block contact formed).
+  const time_step_report& last_step_report() const { return report_; }
+  /// How many times the stable step has been estimated (a change of last_step_report()).
+  long long step_estimates() const { return estimates_; }
 
   /// Uses stable_time_step(), re-estimated every `retime_interval` steps and after each
   /// replacement.
   void use_stable_time_step() {
     auto_step_ = true;
-    dt_ = stable_time_step();
+    estimate_time_step();
   }
 
   /// A user time step; one above the stable estimate is rejected unless `force`.
@@ -282,10 +326,8 @@ class model {
   /// The stability limit itself: the element stable step and the contact spring limit, without
   /// the safety factors.
   double critical_time_step() {
-    detect();
-    double crit = contact_time_step();
-    if (blocks.elements.size() > 0) crit = std::min(crit, blocks.critical_time_step());
-    return crit;
+    const time_step_report r = step_report();
+    return std::min(r.elements.critical, r.springs.critical);
   }
 
   // ---- stepping ----
@@ -299,7 +341,7 @@ class model {
     if (dt_ <= 0.0) use_stable_time_step();
     if (auto_step_ && settings.retime_interval > 0 && step_count > 0 &&
         step_count % settings.retime_interval == 0)
-      dt_ = stable_time_step();
+      estimate_time_step();
     detect();
     // 2. forces. The variable-step central difference: the increments of the motion that
     // brought x^n (element strains, contact springs) are v^{n−½} times the step that made it,
@@ -322,8 +364,7 @@ class model {
     blocks.time = time;
     ++step_count;
     // 4. replace
-    if (settings.replacement && replace_failed_elements() > 0 && auto_step_)
-      dt_ = stable_time_step();
+    if (settings.replacement && replace_failed_elements() > 0 && auto_step_) estimate_time_step();
   }
 
   /// Lets the scene settle into its contacts before the clock starts: `duration` seconds of
@@ -620,6 +661,7 @@ class model {
     }
     freed_.clear();
     semi_springs_.detect(block_scene_of(), phase_.table());
+    check_formed_block_contacts();
   }
 
   /// The screen of the particle phase's force pass: a fresh contact of a generated particle,
@@ -752,20 +794,50 @@ class model {
 
   // ---- forces ----
 
-  /// Spring limit 2/√(max λ) over particles and block nodes (solve/time_step.hpp): the
-  /// particle contacts at the current positions and those that may form (the particle phase),
-  /// then the block–block springs on the nodes.
-  double contact_time_step() {
-    const double inf = std::numeric_limits<double>::infinity();
-    stable_step_bound bound(static_cast<std::size_t>(particles.size()));
-    std::vector<double> node_lambda(static_cast<std::size_t>(blocks.nodes.size()), 0.0);
-    phase_.detect(scene());
-    phase_.add_springs(scene(), settings.lock_rotation, bound, node_lambda);
-    semi_springs_.add_springs(block_scene_of(), phase_.table(), node_lambda);
-    double lambda = 0.0;
-    for (double l : node_lambda) lambda = std::max(lambda, l);
-    const double nodes_dt = lambda > 0.0 ? 2.0 / std::sqrt(lambda) : inf;
-    return std::min(bound.critical(), nodes_dt);
+  /// The stable step, re-estimated, with its report kept.
+  void estimate_time_step() {
+    report_ = step_report();
+    require(std::isfinite(report_.time_step) && report_.time_step > 0.0,
+            "no stable time step: the model has no live element and no particle with contact "
+            "parameters (add blocks or call set_contact)");
+    dt_ = report_.time_step;
+    ++estimates_;
+  }
+
+  /// A block–block contact that formed since the last estimate may hold its nodes at a shorter
+  /// step than the one in use (a block that was in flight lands): the nodes' bound of the
+  /// block–block springs is made again, and the step is shortened to contact_safety × its limit
+  /// before the contact's first force. A pass over the semi-springs only: the particle–block
+  /// springs on the nodes wait for the next full estimate (a restart, which has no memory of the
+  /// last one, then takes the same steps).
+  void check_formed_block_contacts() {
+    if (!auto_step_ || dt_ <= 0.0 || semi_springs_.formed() == 0) return;
+    stable_step_bound on_nodes(static_cast<std::size_t>(blocks.nodes.size()), step_entity::node);
+    semi_springs_.add_springs(block_scene_of(), phase_.table(), on_nodes);
+    const step_limit limit =
+        on_nodes.combined([this](std::size_t i) { return body_of_node(static_cast<index>(i)); });
+    // A step up to 5 % over the bound is kept: still 0.21 of the limit at the default safety,
+    // and a contact that moves the bound by a little does not change the step (a block sliding
+    // over a finely meshed bed meets a new son facet every few hundred steps).
+    const double dt = settings.contact_safety * limit.critical;
+    if (!(dt_ > 1.05 * dt)) return;
+    dt_ = dt;
+    report_.time_step = dt;
+    report_.springs.take_min(limit);
+    report_.governing = on_nodes.dominant(static_cast<std::size_t>(limit.entity));
+    report_.governing_entity = limit;
+    report_.classes[static_cast<std::size_t>(report_.governing)].take_min(limit);
+    ++estimates_;
+  }
+
+  /// The body whose node range holds node n.
+  index body_of_node(index n) const {
+    for (std::size_t b = 0; b < blocks.bodies.size(); ++b) {
+      const auto& body = blocks.bodies[b];
+      if (n >= body.first_node && n < body.first_node + body.node_count)
+        return static_cast<index>(b);
+    }
+    return -1;
   }
 
   vec<D> gravity_ = vec<D>::Zero();
@@ -774,6 +846,8 @@ class model {
   /// v^{½} = v^0 + ½Δt a^0).
   double last_step_ = 0.0;
   bool auto_step_ = true;
+  time_step_report report_;
+  long long estimates_ = 0;
   bool topology_changed_ = true;
   index tolerance_checked_for_ = -1;  // particle count at the last Eq. 2 check
   particle_phase<D, contact_law_type, broad_phase_type> phase_;

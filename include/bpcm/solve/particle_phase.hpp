@@ -229,11 +229,11 @@ class particle_phase {
 
   /// Adds to `bound` the springs of the current contacts and, for every free particle, those of
   /// one contact with a block and one with an equal particle that may form (docs/theory.md §2.3);
-  /// adds to `node_lambda` (when not empty) Σ 2 w k / m of every free block node a particle
-  /// touches. Normal and tangential springs are summed: conservative by up to
-  /// √(1 + (1 + m r²/I) k_t/k_n) for a single contact.
+  /// adds to `nodes` (when given) Σ 2 w k / m of every free block node a particle touches. Each
+  /// spring is booked in its class (solve/time_step.hpp). Normal and tangential springs are summed:
+  /// conservative by up to √(1 + (1 + m r²/I) k_t/k_n) for a single contact.
   void add_springs(particle_scene<D> s, bool lock_rotation, stable_step_bound& bound,
-                   std::span<double> node_lambda = {}) {
+                   stable_step_bound* nodes = nullptr) {
     if (!detected_) detect(s);
     const particle_store<D>& ps = s.particles;
     const double lever = lock_rotation ? 0.0 : 1.0 / dimension<D>::inertia_factor;
@@ -243,15 +243,16 @@ class particle_phase {
           Law::template stiffness<D>(params_of(s, c), kinematics(s, c, 0.0));
       if (c.key.kind == contact_kind::particle_block) {
         if (!ps.fixed[c.key.a]) {
-          bound.add(c.key.a, ps.m[c.key.a], inf, k.normal);
-          bound.add(c.key.a, ps.m[c.key.a], inf, k.tangential, lever);
+          bound.add(step_class::particle_block_contacts, c.key.a, ps.m[c.key.a], inf, k.normal);
+          bound.add(step_class::particle_block_contacts, c.key.a, ps.m[c.key.a], inf, k.tangential,
+                    lever);
         }
-        if (!node_lambda.empty())
+        if (nodes)
           for (int j = 0; j < c.node_count; ++j) {
             const index n = c.nodes[j];
             if (s.nodes.m[n] > 0.0 && !s.nodes.fully_fixed(n))
-              node_lambda[static_cast<std::size_t>(n)] +=
-                  2.0 * c.weights[j] * (k.normal + k.tangential) / s.nodes.m[n];
+              nodes->add_rate(step_class::particle_block_contacts, static_cast<std::size_t>(n),
+                              2.0 * c.weights[j] * (k.normal + k.tangential) / s.nodes.m[n]);
           }
       } else {
         const index a = c.key.a, b = c.key.b;
@@ -259,8 +260,8 @@ class particle_phase {
         const double mb = ps.fixed[b] ? inf : ps.m[b];
         for (auto [i, mj] : {std::pair{a, mb}, std::pair{b, ma}}) {
           if (ps.fixed[i]) continue;
-          bound.add(i, ps.m[i], mj, k.normal);
-          bound.add(i, ps.m[i], mj, k.tangential, lever);
+          bound.add(step_class::particle_contacts, i, ps.m[i], mj, k.normal);
+          bound.add(step_class::particle_contacts, i, ps.m[i], mj, k.tangential, lever);
         }
       }
     }
