@@ -11,6 +11,31 @@
 ///   of Eq. 22 with a given coefficient of variation, separated by a few relaxation sweeps so that
 ///   they overlap little, masses by Eq. 23 so the cluster weighs exactly what the element did.
 ///
+/// Bounded radii (`random_cluster::params::min_radius_ratio`). A particle on its rock contacts (K =
+/// E A_c/R by Eqs. 27–28, 2E per metre on a mass ∝ R² in 2D and πER on a mass ∝ R³ in 3D, and of
+/// the same order between particles by Eqs. 24–26) has a stable step proportional to its radius, R
+/// √(ρ/E), and the model takes the smallest step of all its bodies: the smallest particle of any
+/// cluster sets Δt for everything. Eq. 22's mean falls as N^(−1/D) and its uniform range reaches
+/// down to mean·(1 − √3·cov), 0.48 of the mean at cov 0.3: with the paper's 100 particles per
+/// element a particle of a tenth of the element's inscribed radius can set the step (the right
+/// triangle that is half of an 8.33 m × 3.33 m quad: radii from 0.101 m, inscribed radius 1.031 m).
+/// A ratio q = min_radius_ratio > 0 bounds the radii from below by r_min = q × the inscribed radius
+/// (the shortest distance from the centroid to the sides): where the range for `count` would reach
+/// below r_min, the element gets fewer, larger particles, the largest count N' whose range (Eq. 22
+/// for N', the same cov) stays above r_min. Eq. 22 holds for the N' particles made, Eq. 23 shares
+/// the element's mass among them, and momentum, energy and mass centre are kept as for any cluster
+/// (below). Where even one particle's range would reach below r_min (large cov and q: cov 0.3 in an
+/// equilateral triangle from q ≈ 0.62), the element gets one particle of Eq. 22's radius itself: a
+/// single particle has no distribution to sample; its ball has the element's measure and so the
+/// rock's density (the inscribed ball of `single_particle` is 1.65 and 3.3 times as dense in a
+/// regular triangle and tetrahedron); and that radius meets the bound: the inscribed ball about the
+/// centroid lies inside the element, so it has less measure and a smaller radius (Eq. 22's radius
+/// for one particle is 1.29× the inscribed radius in an equilateral triangle, 1.49× in a regular
+/// tetrahedron, more in any other shape). Like the larger particles of any cluster it reaches
+/// beyond the element's sides; its first contacts start from the Eq. 30 preload, not from that
+/// overlap (docs/coupling.md, "Overlaps that predate a contact"). The default 0 bounds nothing: the
+/// clusters are those of the unbounded policy, bit for bit.
+///
 /// Momentum and energy. The element's lumped mass leaves its nodes, each node taking m_e/(D+1)
 /// with its velocity: the momentum removed is m_e·v(centroid), the kinetic energy removed the
 /// lumped K_l = Σ_j ½ (m_e/(D+1)) |v_j|². Both policies keep the linear momentum exactly and
@@ -228,34 +253,83 @@ struct single_particle {
   }
 };
 
-/// A random cluster of `count` particles per failed element (Eqs. 22–23).
+/// A random cluster of `count` particles per failed element (Eqs. 22–23), fewer and larger where
+/// `min_radius_ratio` bounds the radii.
 struct random_cluster {
   struct params {
     int count = 100;          ///< particles per element (the paper uses 100)
     double radius_cov = 0.3;  ///< coefficient of variation of the uniform radius distribution
     int relax_sweeps = 60;    ///< separation sweeps ("little overlap")
     double inside = 0.5;      ///< centres stay at least inside × R inside the element
+    /// Smallest radius allowed, as a fraction of the element's inscribed radius (the shortest
+    /// distance from its centroid to its sides), in [0, 1). Where Eq. 22's range for `count`
+    /// would reach below it, the element gets fewer, larger particles (see the file comment);
+    /// 0 bounds nothing.
+    double min_radius_ratio = 0.0;
   };
+
+  /// Throws a bpcm::error naming the first parameter out of its range.
+  static void check(const params& p) {
+    require(p.count > 0, "random_cluster: the particle count must be positive, got ", p.count);
+    require(p.radius_cov >= 0.0 && p.radius_cov < 1.0 / std::sqrt(3.0),
+            "random_cluster: radius coefficient of variation must lie in [0, 0.577), got ",
+            p.radius_cov);
+    require(p.min_radius_ratio >= 0.0 && p.min_radius_ratio < 1.0,
+            "random_cluster: the smallest radius as a fraction of the inscribed radius "
+            "(min_radius_ratio) must lie in [0, 1), got ",
+            p.min_radius_ratio);
+  }
+
+  /// Eq. 22: the mean radius of `n` particles that share an element of measure `measure`.
+  template <int D>
+  static double eq22_mean(double measure, int n) {
+    return D == 2 ? std::sqrt(measure / (std::numbers::pi * n))
+                  : std::cbrt(3.0 * measure / (4.0 * std::numbers::pi * n));
+  }
+
+  /// The number of particles a `p` cluster puts in an element of measure `measure` and
+  /// inscribed radius `inradius`: p.count, or fewer where the lower end of Eq. 22's range,
+  /// mean·(1 − √3·cov), would fall below min_radius_ratio × inradius — then the largest count
+  /// whose lower end does not, at least 1.
+  template <int D>
+  static int particle_count(const params& p, double measure, double inradius) {
+    check(p);
+    if (!(p.min_radius_ratio > 0.0)) return p.count;
+    const double r_min = p.min_radius_ratio * inradius;
+    auto lowest = [&](int n) {
+      const double mean = eq22_mean<D>(measure, n);
+      return mean - std::sqrt(3.0) * p.radius_cov * mean;  // as generate() draws them
+    };
+    if (lowest(p.count) >= r_min) return p.count;
+    // Eq. 22 inverted for the count whose lower end is r_min, then settled on the exact test
+    // (the lower end falls as the count grows).
+    const double f = 1.0 - std::sqrt(3.0) * p.radius_cov;
+    const double estimate = f > 0.0 ? measure / dimension<D>::ball_volume(r_min / f) : 1.0;
+    int n = static_cast<int>(std::clamp(std::floor(estimate), 1.0, double(p.count)));
+    while (n < p.count && lowest(n + 1) >= r_min) ++n;
+    while (n > 1 && lowest(n) < r_min) --n;
+    return n;
+  }
 
   template <int D, class Rng>
   static void generate(const params& p, const element_snapshot<D>& e, Rng& rng,
                        std::vector<spawned_particle<D>>& out) {
     detail::check_snapshot(e);
-    require(p.count > 0, "random_cluster: the particle count must be positive, got ", p.count);
-    require(p.radius_cov >= 0.0 && p.radius_cov < 1.0 / std::sqrt(3.0),
-            "random_cluster: radius coefficient of variation must lie in [0, 0.577), got ",
-            p.radius_cov);
     const double measure = e.measure();
-    // Eq. 22: mean radius from the element measure and the particle count.
-    const double mean = D == 2 ? std::sqrt(measure / (std::numbers::pi * p.count))
-                               : std::cbrt(3.0 * measure / (4.0 * std::numbers::pi * p.count));
+    const double inradius = e.inner_distance(e.centroid());
+    // The count, reduced where the radius bound asks for it, and Eq. 22's mean radius for it.
+    const int count = particle_count<D>(p, measure, inradius);
+    const double mean = eq22_mean<D>(measure, count);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
-    const double half = std::sqrt(3.0) * p.radius_cov * mean;
-    std::vector<double> r(p.count);
+    double half = std::sqrt(3.0) * p.radius_cov * mean;
+    // One particle whose range would still reach below the bound takes Eq. 22's radius itself,
+    // which always meets it (see the file comment).
+    if (count < p.count && mean - half < p.min_radius_ratio * inradius) half = 0.0;
+    std::vector<double> r(count);
     for (auto& ri : r) ri = mean - half + 2.0 * half * unit(rng);
     // Centres uniform in the simplex (sorted-uniform barycentric coordinates), kept inside.
-    std::vector<vec<D>> c(p.count);
-    for (int i = 0; i < p.count; ++i) {
+    std::vector<vec<D>> c(count);
+    for (int i = 0; i < count; ++i) {
       std::array<double, D + 2> cut;
       cut[0] = 0.0;
       cut[D + 1] = 1.0;
@@ -264,7 +338,6 @@ struct random_cluster {
       c[i].setZero();
       for (int k = 0; k <= D; ++k) c[i] += (cut[k + 1] - cut[k]) * e.x[k];
     }
-    const double inradius = e.inner_distance(e.centroid());
     auto keep_inside = [&](int i) {
       const double margin = std::min(p.inside * r[i], 0.9 * inradius);
       for (int f = 0; f <= D; ++f) {
@@ -273,19 +346,19 @@ struct random_cluster {
         if (excess > 0.0) c[i] -= excess * n;
       }
     };
-    for (int i = 0; i < p.count; ++i) keep_inside(i);
-    std::vector<vec<D>> shift(p.count);
+    for (int i = 0; i < count; ++i) keep_inside(i);
+    std::vector<vec<D>> shift(count);
     for (int sweep = 0; sweep < p.relax_sweeps; ++sweep) {
       for (auto& s : shift) s.setZero();
-      for (int i = 0; i < p.count; ++i)
-        for (int j = i + 1; j < p.count; ++j) {
+      for (int i = 0; i < count; ++i)
+        for (int j = i + 1; j < count; ++j) {
           const vec<D> d = c[j] - c[i];
           const double dist = d.norm(), overlap = r[i] + r[j] - dist;
           if (overlap <= 0.0 || dist == 0.0) continue;
           shift[i] -= 0.25 * overlap * d / dist;
           shift[j] += 0.25 * overlap * d / dist;
         }
-      for (int i = 0; i < p.count; ++i) {
+      for (int i = 0; i < count; ++i) {
         c[i] += shift[i];
         keep_inside(i);
       }
@@ -300,11 +373,10 @@ struct random_cluster {
     const double size = std::pow(measure, 1.0 / D);
     for (int round = 0; round < 100; ++round) {
       vec<D> mass_centre = vec<D>::Zero();
-      for (int i = 0; i < p.count; ++i)
-        mass_centre += dimension<D>::ball_volume(r[i]) / total * c[i];
+      for (int i = 0; i < count; ++i) mass_centre += dimension<D>::ball_volume(r[i]) / total * c[i];
       const vec<D> offset = e.centroid() - mass_centre;
       if (offset.norm() <= 1e-14 * size) break;
-      for (int i = 0; i < p.count; ++i) {
+      for (int i = 0; i < count; ++i) {
         c[i] += offset;
         keep_inside(i);
       }
@@ -314,7 +386,7 @@ struct random_cluster {
     const vec<D> v_centroid = e.velocity_at(e.centroid());
     vec<D> momentum = vec<D>::Zero();
     const std::size_t first = out.size();
-    for (int i = 0; i < p.count; ++i) {
+    for (int i = 0; i < count; ++i) {
       const double m = dimension<D>::ball_volume(r[i]) / total * e.mass;
       const vec<D> vi = e.velocity_at(c[i]);
       momentum += m * vi;
