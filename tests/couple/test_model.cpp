@@ -305,8 +305,12 @@ simplex_mesh<D> jittered_mesh(int n, double jitter) {
 }
 }  // namespace side_by_side
 
-TEST_CASE_TEMPLATE("Eq. 30: a cluster takes over its element's stress side by side", T,
-                   cluster_elastic_2d, cluster_elastic_3d) {
+namespace side_by_side {
+/// A cluster of up to 40 particles (fewer with the radius bound `ratio`) replaces the element
+/// of a stressed 3 × 3 (× 3) block nearest its centre, which has a neighbour across every side;
+/// returns the number of particles made.
+template <class T>
+std::size_t cluster_on_the_centre_element(double ratio) {
   constexpr int D = T::dim;
   model<T> m(1);
   const vec<D> lo = vec<D>::Zero(), hi = vec<D>::Ones();
@@ -316,22 +320,40 @@ TEST_CASE_TEMPLATE("Eq. 30: a cluster takes over its element's stress side by si
     m.add_block(structured_box(lo, hi, 3, 3, 3), elastic_rock<D>(), 0);
   m.set_contact(0, 0, brittle_mohr_coulomb::from(rock_contacts()));
   m.generation_params.count = 40;
-  const voigt sigma = side_by_side::uniform_stress<D>();
+  m.generation_params.min_radius_ratio = ratio;
+  const voigt sigma = uniform_stress<D>();
   for (bpcm::index e = 0; e < m.blocks.elements.size(); ++e) m.blocks.elements.stress[e] = sigma;
-  // The element whose centroid is nearest the centre has a neighbour across every side.
   bpcm::index e = 0;
   double nearest = 1e9;
   for (bpcm::index k = 0; k < m.blocks.elements.size(); ++k) {
-    const double d = (side_by_side::snapshot(m, k).centroid() - 0.5 * hi).norm();
+    const double d = (snapshot(m, k).centroid() - 0.5 * hi).norm();
     if (d < nearest) nearest = d, e = k;
   }
-  const auto p = side_by_side::replace_and_sum(m, e, sigma);
+  const auto before = static_cast<std::size_t>(m.particles.size());
+  const auto p = replace_and_sum(m, e, sigma);
+  const std::size_t made = static_cast<std::size_t>(m.particles.size()) - before;
   const replacement_record& rec = m.replacements.back();
-  MESSAGE(D, "D: sides pass ", p.fraction, " of σ n |side|; preload ", rec.preload_energy,
-          " J, the element's strain energy ", rec.strain_energy, " J; ", p.vertex,
-          " contacts on block vertices");
+  MESSAGE(D, "D, radius bound ", ratio, ", ", made, " particles: sides pass ", p.fraction,
+          " of σ n |side|; preload ", rec.preload_energy, " J, the element's strain energy ",
+          rec.strain_energy, " J; ", p.vertex, " contacts on block vertices");
   CHECK(p.internal > 0);
-  side_by_side::check_every_side(m, p);
+  check_every_side(m, p);
+  return made;
+}
+}  // namespace side_by_side
+
+TEST_CASE_TEMPLATE("Eq. 30: a cluster takes over its element's stress side by side", T,
+                   cluster_elastic_2d, cluster_elastic_3d) {
+  CHECK(side_by_side::cluster_on_the_centre_element<T>(0.0) == 40);
+}
+
+TEST_CASE_TEMPLATE("Eq. 30: a cluster of fewer, larger particles (radius bound) does the same", T,
+                   cluster_elastic_2d, cluster_elastic_3d) {
+  // With a bound of 0.3 of the inscribed radius the 40-particle range (from 0.13 (tri3) and
+  // 0.27 (tet4) of it) leaves 7 and 29 particles; their contacts still pass σ n |side|.
+  const std::size_t made = side_by_side::cluster_on_the_centre_element<T>(0.3);
+  CHECK(made < 40);
+  CHECK(made > 1);
 }
 
 TEST_CASE_TEMPLATE(
