@@ -2,7 +2,8 @@
 // rigid bedding plane breaks progressively into particles. See docs/examples/bedding_slope.md.
 //
 //   bedding_slope [--scale small|paper] [--time SECONDS] [--out DIR] [--frames N] [--threads N]
-//                 [--dim 2|3] [--no-plots] [--checkpoint-every SECONDS] [--restart FILE]
+//                 [--dim 2|3] [--min-radius-ratio R] [--no-plots] [--checkpoint-every SECONDS]
+//                 [--restart FILE]
 //
 // Writes ParaView frames (bedding_slope.pvd), points.csv (P1–P3), globals.csv and PNGs into DIR
 // and ends with `max_displacement=<m> particles=<n> blocks=<n> time=<s>` (blocks: live elements
@@ -28,15 +29,22 @@ void run(const landslide::options& o) {
   const double t_end = o.time.value_or(paper ? 60.0 : (D == 3 ? 3.0 : 8.0));
   bedding::model<D> m(g.seed);
   const bedding::scene s = bedding::build<D>(m, g);
+  m.generation_params.min_radius_ratio = o.min_radius_ratio;
   const auto& scene_body = m.blocks.bodies[s.body];
   std::printf(
-      "bedding_slope: %dD, slide body of %lld elements, %d particles per failed block, "
-      "E = %g Pa, c = T = %g Pa\n",
-      D, static_cast<long long>(scene_body.element_count), g.particles_per_block, g.young,
-      g.cohesion);
+      "bedding_slope: %dD, slide body of %lld elements, %d particles per failed block "
+      "(radii >= %g of the inscribed radius), E = %g Pa, c = T = %g Pa\n",
+      D, static_cast<long long>(scene_body.element_count), g.particles_per_block,
+      o.min_radius_ratio, g.young, g.cohesion);
   m.use_stable_time_step();
-  // --restart: the scene built above is replaced by the checkpoint's state (settled already).
+  // --restart: the scene built above is replaced by the checkpoint's state (settled already),
+  // its generation parameters included.
   const auto resumed = examples::restore(m, o.restart, "bedding_slope", t_end);
+  bpcm::require(!resumed || !o.min_radius_ratio_given ||
+                    m.generation_params.min_radius_ratio == o.min_radius_ratio,
+                "bedding_slope: --restart ", o.restart.restart.string(),
+                " continues --min-radius-ratio ", m.generation_params.min_radius_ratio, ", not ",
+                o.min_radius_ratio, " (leave it out, or start a new run)");
   // The body is placed at rest on the plane: gravity is brought on with local damping first.
   if (!resumed) m.settle(0.2, 0.8);
   std::printf("bedding_slope: time step %.3g s\n", m.time_step());
@@ -54,7 +62,7 @@ void run(const landslide::options& o) {
 
 int main(int argc, char** argv) {
   return examples::guarded_main([&] {
-    const landslide::options o = landslide::parse("bedding_slope", argc, argv, true);
+    const landslide::options o = landslide::parse("bedding_slope", argc, argv, true, true);
     if (o.dim == 3) {
       bpcm::require(o.scale == "small", "bedding_slope: --dim 3 has only the small scale, got '",
                     o.scale, "'");

@@ -35,15 +35,18 @@ inline void adopt_checkpoint_scene(options& o, const std::string& program) {
 }
 
 /// Parses `[--scale small|paper] [--time S] [--out DIR] [--frames N] [--threads N]
-/// [--no-plots] [--checkpoint-every S] [--restart FILE]` and, if `with_dim`, `[--dim 2|3]`;
-/// with --restart the scene options come from the checkpoint (adopt_checkpoint_scene).
-inline options parse(const std::string& program, int argc, char** argv, bool with_dim) {
+/// [--no-plots] [--checkpoint-every S] [--restart FILE]`, if `with_dim` `[--dim 2|3]`, and if
+/// `with_clusters` `[--min-radius-ratio R]`; with --restart the scene options come from the
+/// checkpoint (adopt_checkpoint_scene).
+inline options parse(const std::string& program, int argc, char** argv, bool with_dim,
+                     bool with_clusters = false) {
   options o;
   o.out = fs::path("out") / program;
   examples::command_line c(program, program +
                                         " [--scale small|paper] [--time SECONDS] [--out DIR]"
                                         " [--frames N] [--threads N] [--no-plots]" +
-                                        (with_dim ? " [--dim 2|3]" : ""));
+                                        (with_dim ? " [--dim 2|3]" : "") +
+                                        (with_clusters ? " [--min-radius-ratio R]" : ""));
   c.option("--scale", [&](const std::string& v) {
     o.scale = c.choice("--scale", v, {"small", "paper"});
     o.scale_given = true;
@@ -61,6 +64,13 @@ inline options parse(const std::string& program, int argc, char** argv, bool wit
     c.option("--dim", [&](const std::string& v) {
       o.dim = static_cast<int>(c.integer("--dim", v, 2, 3));
       o.dim_given = true;
+    });
+  if (with_clusters)
+    c.option("--min-radius-ratio", [&](const std::string& v) {
+      o.min_radius_ratio = c.number("--min-radius-ratio", v);
+      bpcm::require(o.min_radius_ratio >= 0.0 && o.min_radius_ratio < 1.0, program,
+                    ": --min-radius-ratio must lie in [0, 1), got ", v);
+      o.min_radius_ratio_given = true;
     });
   o.restart.add_to(c);
   c.parse(argc, argv);

@@ -58,8 +58,12 @@ struct options {
   int threads = 1;  ///< OpenMP threads (1: the 2-core machines these run on are shared)
   int dim = 2;
   bool plots = true;
-  examples::restart_options restart;            ///< --checkpoint-every, --restart
+  examples::restart_options restart;  ///< --checkpoint-every, --restart
+  /// Smallest generated radius over the failed element's inscribed radius (random_cluster's
+  /// min_radius_ratio; 0: the count of Eq. 22 as given).
+  double min_radius_ratio = 0.0;
   bool scale_given = false, dim_given = false;  ///< set on the command line (not defaults)
+  bool min_radius_ratio_given = false;
 };
 
 /// A structured mesh of the convex quadrilateral c0 c1 c2 c3 (counter-clockwise), nx × ny
