@@ -8,10 +8,10 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <bpcm/core/parallel.hpp>
 #include <bpcm/detect/pocm.hpp>
 #include <bpcm/law/linear_spring_dashpot.hpp>
 #include <bpcm/solve/dem_system.hpp>
-#include <bpcm/solve/parallel.hpp>
 #include <cmath>
 #include <random>
 

@@ -34,11 +34,11 @@
 
 #include "../common/cli.hpp"
 #include "bpcm/core/error.hpp"
+#include "bpcm/core/parallel.hpp"
 #include "bpcm/detect/pocm.hpp"
 #include "bpcm/io/lammps_data.hpp"
 #include "bpcm/law/linear_spring_dashpot.hpp"
 #include "bpcm/solve/dem_system.hpp"
-#include "bpcm/solve/parallel.hpp"
 
 namespace {
 

@@ -26,10 +26,10 @@
 #include <bpcm/core/error.hpp>
 #include <bpcm/core/mesh.hpp>
 #include <bpcm/detect/pocm.hpp>
+#include <bpcm/law/damping.hpp>
 #include <bpcm/law/linear_spring_dashpot.hpp>
-#include <bpcm/solve/damping.hpp>
+#include <bpcm/law/viscous_damping.hpp>
 #include <bpcm/solve/dem_system.hpp>
-#include <bpcm/solve/viscous_damping.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>

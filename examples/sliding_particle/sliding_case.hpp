@@ -15,8 +15,8 @@
 /// does not enter s.
 
 #include <bpcm/law/brittle_mohr_coulomb.hpp>
+#include <bpcm/law/viscous_damping.hpp>
 #include <bpcm/solve/dem_system.hpp>
-#include <bpcm/solve/viscous_damping.hpp>
 #include <cmath>
 #include <numbers>
 #include <vector>

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// Module header: the core vocabulary (types, errors, dimension traits, Voigt helpers, AABBs,
-/// meshes, role concepts).
+/// meshes, role concepts), the OpenMP loop macros and the stable time-step bound with its report.
 
 #include "bpcm/core/aabb.hpp"
 #include "bpcm/core/concepts.hpp"
@@ -10,5 +10,8 @@
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/mesh.hpp"
 #include "bpcm/core/morton.hpp"
+#include "bpcm/core/parallel.hpp"
+#include "bpcm/core/step_limit.hpp"
+#include "bpcm/core/time_step.hpp"
 #include "bpcm/core/types.hpp"
 #include "bpcm/core/voigt.hpp"

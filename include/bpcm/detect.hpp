@@ -4,6 +4,7 @@
 /// particle_block_contacts / particle_pair_contacts turn them into contacts; verlet_skin says
 /// when the candidates must be rebuilt.
 
+#include "bpcm/detect/active_contact.hpp"
 #include "bpcm/detect/brute_force.hpp"
 #include "bpcm/detect/candidates.hpp"
 #include "bpcm/detect/particle_block.hpp"

@@ -8,8 +8,8 @@
 #include "bpcm/block.hpp"
 #include "bpcm/core/concepts.hpp"
 #include "bpcm/law.hpp"
+#include "bpcm/law/damping.hpp"
 #include "bpcm/mesh/structured.hpp"
-#include "bpcm/solve/damping.hpp"
 
 namespace {
 

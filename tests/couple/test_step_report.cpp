@@ -1,4 +1,4 @@
-// The time-step report (solve/time_step.hpp, model::step_report): which entity sets the stable
+// The time-step report (core/time_step.hpp, model::step_report): which entity sets the stable
 // step, and each class's own limit, against the closed forms of the bound for one spring
 // (Δt = 2/√λ, λ = (k_n + (1 + m r²/I) k_t)/m against a wall and k(1/m_i + 1/√(m_i m_j)) per
 // spring between two particles), and the step taken the moment a block lands.

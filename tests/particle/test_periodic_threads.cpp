@@ -1,5 +1,5 @@
 // Periodic boundaries (detect/periodic.hpp) and frozen particles in the DEM driver, and the
-// thread-count independence of its parallel loops (solve/parallel.hpp): a 5,000-sphere run on
+// thread-count independence of its parallel loops (core/parallel.hpp): a 5,000-sphere run on
 // 1 and 2 threads must agree bit for bit.
 #include <doctest/doctest.h>
 

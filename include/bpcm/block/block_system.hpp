@@ -27,9 +27,9 @@
 #include "bpcm/core/concepts.hpp"
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/mesh.hpp"
+#include "bpcm/core/parallel.hpp"
 #include "bpcm/core/step_limit.hpp"
-#include "bpcm/solve/damping.hpp"
-#include "bpcm/solve/parallel.hpp"
+#include "bpcm/law/damping.hpp"
 
 namespace bpcm {
 

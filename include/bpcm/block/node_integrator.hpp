@@ -8,7 +8,7 @@
 
 #include "bpcm/block/node_store.hpp"
 #include "bpcm/core/concepts.hpp"
-#include "bpcm/solve/parallel.hpp"
+#include "bpcm/core/parallel.hpp"
 
 namespace bpcm {
 

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The vocabulary of the time-step report (solve/time_step.hpp, docs/conventions.md "Time
+/// The vocabulary of the time-step report (core/time_step.hpp, docs/conventions.md "Time
 /// step"): the classes that bound the explicit step and the entity that sets a limit. Here, below
 /// block/ and solve/, so that both can name a limit.
 

@@ -26,16 +26,16 @@
 #include "bpcm/core/concepts.hpp"
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/mesh.hpp"
+#include "bpcm/core/parallel.hpp"
+#include "bpcm/core/time_step.hpp"
 #include "bpcm/couple/interface_mass.hpp"
 #include "bpcm/couple/semi_spring.hpp"
 #include "bpcm/couple/unloaded_start.hpp"
 #include "bpcm/detect/candidates.hpp"
 #include "bpcm/detect/verlet.hpp"
+#include "bpcm/law/contact_history.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/law/contact_table.hpp"
-#include "bpcm/solve/contact_history.hpp"
-#include "bpcm/solve/parallel.hpp"
-#include "bpcm/solve/time_step.hpp"
 
 namespace bpcm {
 
@@ -202,7 +202,7 @@ class block_contact_set {
   }
 
   /// Adds Σ 2 w (k_n + k_t) / m of every contact to the free nodes it joins (the Gershgorin
-  /// bound of solve/time_step.hpp on the nodes).
+  /// bound of core/time_step.hpp on the nodes).
   void add_springs(block_scene<D> s, const contact_table<params>& table,
                    stable_step_bound& nodes) const {
     const auto add = [&](index n, double w, double k) {

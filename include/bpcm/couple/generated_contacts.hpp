@@ -44,10 +44,10 @@
 #include "bpcm/core/types.hpp"
 #include "bpcm/core/voigt.hpp"
 #include "bpcm/couple/replacement.hpp"
+#include "bpcm/detect/active_contact.hpp"
 #include "bpcm/geometry/narrow_phase.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/law/contact_stiffness.hpp"
-#include "bpcm/solve/particle_phase.hpp"
 
 namespace bpcm {
 

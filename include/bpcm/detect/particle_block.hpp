@@ -34,9 +34,9 @@
 
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/mesh.hpp"
+#include "bpcm/core/parallel.hpp"
 #include "bpcm/detect/candidates.hpp"
 #include "bpcm/geometry/narrow_phase.hpp"
-#include "bpcm/solve/parallel.hpp"
 
 namespace bpcm {
 

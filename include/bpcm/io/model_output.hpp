@@ -32,8 +32,8 @@
 #include "bpcm/core/types.hpp"
 #include "bpcm/io/csv.hpp"
 #include "bpcm/io/vtk.hpp"
+#include "bpcm/law/contact_history.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
-#include "bpcm/solve/contact_history.hpp"
 
 namespace bpcm {
 

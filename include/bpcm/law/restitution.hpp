@@ -2,7 +2,7 @@
 /// \file
 /// Normal contact damping from a coefficient of restitution e (docs/theory.md §3.5), shared by
 /// the contact laws (a contact property) and by the `viscous_normal_damping` policy
-/// (solve/viscous_damping.hpp), so that the formula exists once.
+/// (law/viscous_damping.hpp), so that the formula exists once.
 ///
 /// A linear spring k with a dashpot c₀ = 2ζ√(k m*) between bodies of reduced mass m* rebounds
 /// with e = exp(−πζ/√(1 − ζ²)), hence ζ = −ln e/√(π² + ln² e) (§3.5; Chung & Ooi 2011, test 3).

@@ -29,12 +29,12 @@
 #include "bpcm/core/concepts.hpp"
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/mesh.hpp"
+#include "bpcm/core/time_step.hpp"
 #include "bpcm/detect/brute_force.hpp"
+#include "bpcm/law/damping.hpp"
 #include "bpcm/particle/particle_store.hpp"
-#include "bpcm/solve/damping.hpp"
 #include "bpcm/solve/particle_integrator.hpp"
 #include "bpcm/solve/particle_phase.hpp"
-#include "bpcm/solve/time_step.hpp"
 
 namespace bpcm {
 

@@ -40,6 +40,8 @@
 #include "bpcm/core/concepts.hpp"
 #include "bpcm/core/config.hpp"
 #include "bpcm/core/error.hpp"
+#include "bpcm/core/parallel.hpp"
+#include "bpcm/core/time_step.hpp"
 #include "bpcm/couple/block_contacts.hpp"
 #include "bpcm/couple/generated_contacts.hpp"
 #include "bpcm/couple/replacement.hpp"
@@ -50,16 +52,14 @@
 #include "bpcm/detect/particle_pair.hpp"
 #include "bpcm/detect/pocm.hpp"
 #include "bpcm/detect/verlet.hpp"
+#include "bpcm/law/contact_history.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/law/contact_stiffness.hpp"
 #include "bpcm/law/contact_table.hpp"
+#include "bpcm/law/damping.hpp"
 #include "bpcm/particle/particle_store.hpp"
-#include "bpcm/solve/contact_history.hpp"
-#include "bpcm/solve/damping.hpp"
-#include "bpcm/solve/parallel.hpp"
 #include "bpcm/solve/particle_integrator.hpp"
 #include "bpcm/solve/particle_phase.hpp"
-#include "bpcm/solve/time_step.hpp"
 
 namespace bpcm {
 
@@ -254,7 +254,7 @@ class model {
     return r.time_step;
   }
 
-  /// Which entity sets the stable step, with the limit of every class (solve/time_step.hpp,
+  /// Which entity sets the stable step, with the limit of every class (core/time_step.hpp,
   /// docs/conventions.md "Time step"): the live elements' stable step, and the Gershgorin
   /// bound of each class of springs on the particles and block nodes, each contact with its
   /// own pair's stiffness and masses.

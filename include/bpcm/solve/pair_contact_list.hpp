@@ -7,7 +7,7 @@
 /// once per rebuild; the per-step narrow phase and force kernel then write the contact geometry,
 /// force and torques of every candidate in place. The contact state (shear history, bonds) lives
 /// beside its candidate, so no merge by key is needed between rebuilds: a candidate out of contact
-/// simply restarts fresh, as a vanished contact does in solve/contact_history.hpp. At a rebuild the
+/// simply restarts fresh, as a vanished contact does in law/contact_history.hpp. At a rebuild the
 /// states move to the new candidate list in one linear pass over the two sorted key lists.
 
 #include <algorithm>

@@ -20,12 +20,12 @@
 
 #include "bpcm/core/concepts.hpp"
 #include "bpcm/core/error.hpp"
+#include "bpcm/core/parallel.hpp"
 #include "bpcm/law/contact_batch.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/law/contact_table.hpp"
 #include "bpcm/particle/particle_store.hpp"
 #include "bpcm/solve/pair_contact_list.hpp"
-#include "bpcm/solve/parallel.hpp"
 
 namespace bpcm {
 

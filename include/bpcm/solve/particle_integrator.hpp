@@ -14,13 +14,13 @@
 /// (fixed[i] == frozen_particle, LAMMPS `fix freeze`) keep their velocities too but never move:
 /// the velocities still enter the contact dashpots, as in LAMMPS. With `lock_rotation` the
 /// angular velocity stays zero (the paper's runs "without rotation"). Each particle is updated
-/// on its own, so the loop is shared between threads (solve/parallel.hpp).
+/// on its own, so the loop is shared between threads (core/parallel.hpp).
 
 #include <cstdint>
 
 #include "bpcm/core/concepts.hpp"
+#include "bpcm/core/parallel.hpp"
 #include "bpcm/particle/particle_store.hpp"
-#include "bpcm/solve/parallel.hpp"
 
 namespace bpcm {
 

@@ -26,7 +26,7 @@
 /// in candidate order. The order of every particle's sum therefore depends only on which pairs
 /// touch and on the chunk size, not on the thread count and not on the candidate list: a run is
 /// bit-identical for any number of threads, any Verlet skin, and after a checkpoint/restart that
-/// rebuilds the candidates from scratch (solve/parallel.hpp).
+/// rebuilds the candidates from scratch (core/parallel.hpp).
 ///
 /// Hooks: a driver that changes the geometry under the contacts (the coupled model's replacement)
 /// passes a `Screen` to forces(); it sees every touching contact whose state has not started yet,
@@ -47,40 +47,27 @@
 #include "bpcm/core/concepts.hpp"
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/mesh.hpp"
+#include "bpcm/core/parallel.hpp"
+#include "bpcm/core/time_step.hpp"
 #include "bpcm/couple/particle_block_force.hpp"
+#include "bpcm/detect/active_contact.hpp"
 #include "bpcm/detect/candidates.hpp"
 #include "bpcm/detect/particle_block.hpp"
 #include "bpcm/detect/particle_pair.hpp"
 #include "bpcm/detect/periodic.hpp"
 #include "bpcm/detect/verlet.hpp"
 #include "bpcm/law/contact_batch.hpp"
+#include "bpcm/law/contact_history.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/law/contact_table.hpp"
+#include "bpcm/law/damping.hpp"
 #include "bpcm/particle/particle_store.hpp"
-#include "bpcm/solve/contact_history.hpp"
-#include "bpcm/solve/damping.hpp"
 #include "bpcm/solve/pair_contact_list.hpp"
 #include "bpcm/solve/pair_kernel.hpp"
-#include "bpcm/solve/parallel.hpp"
 #include "bpcm/solve/particle_integrator.hpp"
 #include "bpcm/solve/spatial_sort.hpp"
-#include "bpcm/solve/time_step.hpp"
 
 namespace bpcm {
-
-/// A contact found by the last detection, in key order (aligned with the contact history).
-template <int D>
-struct active_contact {
-  contact_key key;
-  vec<D> normal;  ///< body 1 → body 2 (block → particle; particle a → particle b)
-  vec<D> point;
-  double overlap;
-  std::array<index, 3> nodes{no_index, no_index, no_index};  ///< block nodes (particle–block)
-  std::array<double, 3> weights{0.0, 0.0, 0.0};
-  int node_count = 0;
-  vec<D> shift = vec<D>::Zero();  ///< periodic image offset of particle b (pairs)
-  index facet = no_index;         ///< the block facet touched (particle–block)
-};
 
 /// What the particles meet: the particle store, the block nodes (their positions, half-step
 /// velocities and masses; the reactions are added to their forces), the free block facets and the
@@ -230,7 +217,7 @@ class particle_phase {
   /// Adds to `bound` the springs of the current contacts and, for every free particle, those of
   /// one contact with a block and one with an equal particle that may form (docs/theory.md §2.3);
   /// adds to `nodes` (when given) Σ 2 w k / m of every free block node a particle touches. Each
-  /// spring is booked in its class (solve/time_step.hpp). Normal and tangential springs are summed:
+  /// spring is booked in its class (core/time_step.hpp). Normal and tangential springs are summed:
   /// conservative by up to √(1 + (1 + m r²/I) k_t/k_n) for a single contact.
   void add_springs(particle_scene<D> s, bool lock_rotation, stable_step_bound& bound,
                    stable_step_bound* nodes = nullptr) {
