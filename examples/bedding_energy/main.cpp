@@ -1,6 +1,6 @@
 // The energy budget of the bedding rock slope (examples/bedding_slope, seed paper §4.4), 2D
-// small scale: solve/energy.hpp observes the slide and its break-up into particles and writes
-// the budget as CSV (scripts/plot_energy_budget.py draws it; docs/reliability.md).
+// small scale: observe/energy_budget.hpp observes the slide and its break-up into particles and
+// writes the budget as CSV (scripts/plot_energy_budget.py draws it; docs/reliability.md).
 //
 //   bedding_energy [--time SECONDS] [--particles N] [--every N] [--csv FILE]
 //
@@ -17,7 +17,7 @@
 
 #include "../bedding_slope/bedding_scene.hpp"
 #include "../common/cli.hpp"
-#include "bpcm/solve/energy.hpp"
+#include "bpcm/observe/energy_budget.hpp"
 
 int main(int argc, char** argv) {
   return examples::guarded_main([&] {

@@ -11,6 +11,6 @@
 #include "bpcm/io.hpp"
 #include "bpcm/law.hpp"
 #include "bpcm/mesh.hpp"
+#include "bpcm/observe.hpp"
 #include "bpcm/particle.hpp"
-#include "bpcm/reliability.hpp"
 #include "bpcm/solve.hpp"

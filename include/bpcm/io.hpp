@@ -1,11 +1,10 @@
 #pragma once
 /// \file
-/// Module header: input and output (Gmsh meshes, VTK frames, CSV monitors, progress line).
+/// Module header: input and output formats (Gmsh meshes, VTK files, CSV tables, LAMMPS data,
+/// the checkpoint file). The observers that write them during a run are in observe/.
 
 #include "bpcm/io/checkpoint.hpp"
 #include "bpcm/io/csv.hpp"
 #include "bpcm/io/gmsh.hpp"
 #include "bpcm/io/lammps_data.hpp"
-#include "bpcm/io/model_output.hpp"
-#include "bpcm/io/progress.hpp"
 #include "bpcm/io/vtk.hpp"

@@ -4,8 +4,5 @@
 /// coupled model that compose it with the blocks.
 
 #include "bpcm/solve/dem_system.hpp"
-#include "bpcm/solve/energy.hpp"
 #include "bpcm/solve/model.hpp"
 #include "bpcm/solve/particle_integrator.hpp"
-#include "bpcm/solve/validation.hpp"
-#include "bpcm/solve/watchdog.hpp"

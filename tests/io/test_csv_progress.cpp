@@ -1,7 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <bpcm/io/csv.hpp>
-#include <bpcm/io/progress.hpp>
+#include <bpcm/observe/progress.hpp>
 #include <filesystem>
 #include <fstream>
 #include <sstream>

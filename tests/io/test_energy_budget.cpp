@@ -5,7 +5,7 @@
 #include <bpcm/block.hpp>
 #include <bpcm/law.hpp>
 #include <bpcm/mesh/structured.hpp>
-#include <bpcm/solve/energy.hpp>
+#include <bpcm/observe/energy_budget.hpp>
 #include <bpcm/solve/model.hpp>
 #include <fstream>
 #include <numbers>

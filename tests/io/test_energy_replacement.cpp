@@ -1,7 +1,7 @@
-// The energy budget through replacement of elements by particles (solve/energy.hpp): the strain
-// energy, mass and velocities an element hands to its particles are booked in the `replacement`
-// column and the Eq. 30 preload in `preload`, so the balance closes through replacements and the
-// energy accounted for never exceeds the initial mechanical energy.
+// The energy budget through replacement of elements by particles (observe/energy_budget.hpp): the
+// strain energy, mass and velocities an element hands to its particles are booked in the
+// `replacement` column and the Eq. 30 preload in `preload`, so the balance closes through
+// replacements and the energy accounted for never exceeds the initial mechanical energy.
 #include <doctest/doctest.h>
 
 #include "model_config.hpp"
@@ -10,7 +10,7 @@
 #include <bpcm/block.hpp>
 #include <bpcm/law.hpp>
 #include <bpcm/mesh/structured.hpp>
-#include <bpcm/solve/energy.hpp>
+#include <bpcm/observe/energy_budget.hpp>
 #include <bpcm/solve/model.hpp>
 #include <cmath>
 #include <fstream>

@@ -5,9 +5,9 @@
 #include "model_config.hpp"
 
 #include <bpcm/block.hpp>
-#include <bpcm/io/model_output.hpp>
 #include <bpcm/law.hpp>
 #include <bpcm/mesh/structured.hpp>
+#include <bpcm/observe/model_output.hpp>
 #include <bpcm/solve/model.hpp>
 #include <cstdio>
 #include <filesystem>

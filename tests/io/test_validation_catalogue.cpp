@@ -11,8 +11,8 @@
 #include <bpcm/io/lammps_data.hpp>
 #include <bpcm/law.hpp>
 #include <bpcm/mesh/structured.hpp>
+#include <bpcm/observe/validation.hpp>
 #include <bpcm/solve/model.hpp>
-#include <bpcm/solve/validation.hpp>
 #include <functional>
 #include <sstream>
 #include <string>

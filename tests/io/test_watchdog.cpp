@@ -4,8 +4,8 @@
 #include <bpcm/io/checkpoint.hpp>
 #include <bpcm/law.hpp>
 #include <bpcm/mesh/structured.hpp>
+#include <bpcm/observe/watchdog.hpp>
 #include <bpcm/solve/model.hpp>
-#include <bpcm/solve/watchdog.hpp>
 #include <cmath>
 #include <filesystem>
 #include <limits>

@@ -220,7 +220,8 @@ double smallest_altitude(const shape_gradient_matrix<E>& g) {
 /// Strain energy V ½ σ:C⁻¹:σ of an element at x^{n+½}, where the half-step velocities v^{n+½} and
 /// the midpoint potential belong: the stored stress belongs to x^n (it was updated with v^{n−½}),
 /// and half the elastic increment of the next step, from v^{n+½} on the positions x^{n+1} as the
-/// step takes it, brings it to x^{n+½} (solve/energy.hpp, and the preload bound of replacement).
+/// step takes it, brings it to x^{n+½} (observe/energy_budget.hpp, and the preload bound of
+/// replacement).
 template <element E>
 double midstep_strain_energy(const typename E::coordinates& x,
                              const std::array<vec<E::dim>, E::nodes>& v, const voigt& stress,

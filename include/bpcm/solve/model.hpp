@@ -131,7 +131,7 @@ struct replacement_record {
   index particle_count;
   /// Spring energy F²/2k that the Eq. 30 preload put into the first contacts of its particles
   /// (a contact between two elements replaced together counts half for each); set when the
-  /// contacts are found, at the next step's detection (solve/energy.hpp books it).
+  /// contacts are found, at the next step's detection (observe/energy_budget.hpp books it).
   double preload_energy = 0.0;
   /// The element's strain energy V ½ σ:C⁻¹:σ when replaced: the most its preload may store.
   double strain_energy = 0.0;
