@@ -22,6 +22,7 @@
 #endif
 
 #include "bpcm/io/checkpoint.hpp"
+#include "bpcm/observe/checkpoint_every.hpp"
 
 namespace examples {
 

@@ -20,7 +20,9 @@
 #include "bpcm/core/mesh.hpp"
 #include "bpcm/io/checkpoint.hpp"
 #include "bpcm/mesh/structured.hpp"
-#include "bpcm/observe/model_output.hpp"
+#include "bpcm/observe/every.hpp"
+#include "bpcm/observe/frames.hpp"
+#include "bpcm/observe/monitors.hpp"
 #include "bpcm/observe/progress.hpp"
 // Relative: the tests include this header too, without the examples' include path. The
 // command line (CLI11) is in landslide_cli.hpp, for the two programs alone.

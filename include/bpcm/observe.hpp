@@ -6,8 +6,11 @@
 /// The folder sits above solve/ and io/: an observer reads the model and writes through the
 /// formats of io/.
 
+#include "bpcm/observe/checkpoint_every.hpp"
 #include "bpcm/observe/energy_budget.hpp"
-#include "bpcm/observe/model_output.hpp"
+#include "bpcm/observe/every.hpp"
+#include "bpcm/observe/frames.hpp"
+#include "bpcm/observe/monitors.hpp"
 #include "bpcm/observe/progress.hpp"
 #include "bpcm/observe/validation.hpp"
 #include "bpcm/observe/watchdog.hpp"

@@ -4,6 +4,7 @@
 #include <bpcm/io/checkpoint.hpp>
 #include <bpcm/law.hpp>
 #include <bpcm/mesh/structured.hpp>
+#include <bpcm/observe/checkpoint_every.hpp>
 #include <bpcm/solve/model.hpp>
 #include <filesystem>
 #include <fstream>

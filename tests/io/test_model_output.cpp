@@ -7,7 +7,9 @@
 #include <bpcm/block.hpp>
 #include <bpcm/law.hpp>
 #include <bpcm/mesh/structured.hpp>
-#include <bpcm/observe/model_output.hpp>
+#include <bpcm/observe/every.hpp>
+#include <bpcm/observe/frames.hpp>
+#include <bpcm/observe/monitors.hpp>
 #include <bpcm/solve/model.hpp>
 #include <cstdio>
 #include <filesystem>

@@ -28,6 +28,9 @@
 /// that does not match, or an inconsistent payload is rejected with a bpcm::error that names the
 /// file and the byte offset. Files are written to `<name>.tmp` and renamed over `<name>`, so a
 /// crash in the middle of a write leaves the previous checkpoint intact.
+///
+/// This is the file format; the observer that writes a checkpoint at a fixed interval during a
+/// run is `checkpoint_every` (observe/checkpoint_every.hpp).
 
 #include <cmath>
 #include <cstdint>
@@ -711,48 +714,5 @@ void read_checkpoint(model<Config>& m, const std::filesystem::path& path,
                      checkpoint_extras* extras = nullptr) {
   restore_checkpoint(m, detail::read_file_bytes(path), path.string(), extras);
 }
-
-/// Observer for model::run_until: a checkpoint every `interval` seconds of simulated time, into
-/// `folder/<stem>.bpcm` (replaced atomically each time, so the last good one survives a crash)
-/// or, with `keep_all`, into `folder/<stem>_<step>.bpcm`. The next due time is derived from the
-/// model's clock, so an observer made after a restart carries on the same schedule.
-struct checkpoint_every {
-  double interval;
-  std::filesystem::path folder;
-  std::string stem = "checkpoint";
-  bool keep_all = false;
-  std::vector<std::filesystem::path> written;
-
-  checkpoint_every(double seconds, std::filesystem::path out, std::string name = "checkpoint",
-                   bool keep = false)
-      : interval(seconds), folder(std::move(out)), stem(std::move(name)), keep_all(keep) {
-    require(std::isfinite(seconds) && seconds > 0.0,
-            "checkpoint_every: interval must be > 0 s, got ", seconds);
-  }
-
-  template <class Config>
-  void operator()(const model<Config>& m) {
-    (*this)(m, [](checkpoint_extras&) {});
-  }
-
-  /// As an observer that also saves the run's extras: `fill(extras)` is called only when a
-  /// checkpoint is due, to put the observers' cursors of this moment.
-  template <class Config, class Fill>
-  void operator()(const model<Config>& m, Fill&& fill) {
-    if (next_ < 0.0) next_ = (std::floor(m.time / interval + 1e-9) + 1.0) * interval;
-    // Due when the clock is within half a step of the mark (the clock is a sum of steps).
-    if (m.time < next_ - 0.5 * m.time_step()) return;
-    while (next_ <= m.time + 0.5 * m.time_step()) next_ += interval;
-    std::filesystem::path path =
-        folder / (keep_all ? stem + "_" + std::to_string(m.step_count) + ".bpcm" : stem + ".bpcm");
-    checkpoint_extras extras;
-    fill(extras);
-    write_checkpoint(m, path, &extras);
-    written.push_back(path);
-  }
-
- private:
-  double next_ = -1.0;
-};
 
 }  // namespace bpcm

@@ -1,14 +1,12 @@
 #pragma once
 /// \file
-/// Output of a whole `bpcm::model<Config>` while it runs: ParaView frames of blocks, particles
-/// and (optionally) contacts tied together by one `.pvd` per run, and CSV monitors of chosen
-/// block nodes and of global quantities. Everything here is an observer for
-/// `model::run_until(t, observers...)`; `every(interval, f)` thins an observer to one call per
-/// `interval` of simulated time:
+/// ParaView frames of a whole `bpcm::model<Config>` while it runs: blocks, particles and
+/// (optionally) contacts tied together by one `.pvd` per run. `model_frames` is an observer for
+/// `model::run_until(t, observers...)`, one frame per call; `every(interval, frames)`
+/// (observe/every.hpp) thins it to one frame per `interval` of simulated time:
 ///
 ///     bpcm::model_frames frames(out, "rsa_slope");
-///     bpcm::global_monitor globals(out / "globals.csv");
-///     m.run_until(600.0, bpcm::every(6.0, frames), bpcm::every(0.5, globals));
+///     m.run_until(600.0, bpcm::every(6.0, frames));
 ///
 /// Field layout (ParaView conventions): vectors have three components (z = 0 in 2D); the stress
 /// is a symmetric tensor in ParaView's order xx, yy, zz, xy, yz, xz (the library's Voigt order
@@ -16,57 +14,20 @@
 /// block frames with alive = 0 so that cell ids do not move between frames (use a Threshold on
 /// `alive` in ParaView, as scripts/plot_frames.py does).
 
-#include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <functional>
-#include <iterator>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/types.hpp"
-#include "bpcm/io/csv.hpp"
 #include "bpcm/io/vtk.hpp"
-#include "bpcm/law/contact_history.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 
 namespace bpcm {
-
-/// An observer that calls `f(model)` at t = start, start + interval, ...: the first step that
-/// reaches each sample time calls it once (a step that jumps several sample times calls it once).
-/// `F` is a reference when `every` was given an lvalue, so `every(dt, frames)` writes through
-/// the caller's `frames` and its frame count stays right.
-template <class F>
-class sampled {
- public:
-  sampled(double interval, F f, double start)
-      : interval_(interval), next_(start), f_(std::forward<F>(f)) {
-    require(interval > 0.0 && std::isfinite(interval), "every: interval must be > 0, got ",
-            interval);
-  }
-  template <class Model>
-  void operator()(Model& m) {
-    // Half a step of slack so that a sample time hit to round-off is not missed.
-    const double reached = m.time + 0.5 * m.time_step();
-    if (reached < next_) return;
-    f_(m);
-    while (next_ <= reached) next_ += interval_;
-  }
-
- private:
-  double interval_, next_;
-  F f_;
-};
-
-template <class F>
-sampled<F> every(double interval, F&& f, double start = 0.0) {
-  return sampled<F>(interval, std::forward<F>(f), start);
-}
 
 namespace detail {
 template <class V>
@@ -280,175 +241,6 @@ class model_frames {
   vtk::pvd_series series_;
   std::size_t frames_ = 0;
   std::vector<double> times_;
-};
-
-/// Counts bonds that have broken: every contact ever seen intact is remembered; a remembered one
-/// that is no longer intact (or gone) is broken. Call it every step (as an observer) so that a
-/// bond made and broken between two samples is still counted. Bonds are made before the run and
-/// by replacement (the first contacts of generated particles, bonded at the detection after it),
-/// so the observer reads every contact state at its first call and at the two calls after each
-/// replacement; in between it only remembers the model and reads the states when a count is
-/// asked for (intact(), broken(), bonds_made(), ever(): the model must still be alive then).
-/// Reading tens of thousands of states every step cost about a fifth of a paper-scale step on 2
-/// threads, all of it serial.
-class bond_tracker {
- public:
-  template <class Model>
-  void operator()(const Model& m) {
-    const std::size_t replaced = m.replacements.size();
-    if (replaced != replacements_) {
-      replacements_ = replaced;
-      full_updates_ = 2;
-    }
-    if (full_updates_ > 0) {
-      --full_updates_;
-      update(m);
-      return;
-    }
-    refresh_ = [this, &m] { update(m); };
-  }
-  /// Reads every contact state of `m` now.
-  template <class Model>
-  void update(const Model& m) {
-    refresh_ = nullptr;
-    constexpr int D = Model::D;
-    using law = typename Model::contact_law_type;
-    intact_now_.clear();
-    if constexpr (requires(const typename Model::state& s) { law::template intact<D>(s); }) {
-      m.visit_pair_history([&](const contact_key& key, const typename Model::state& s) {
-        if (law::template intact<D>(s)) intact_now_.push_back(key);
-      });
-    }
-    // Bonds are made rarely (at the start, by replacement) and only break in between: the
-    // union is taken only when a bond not seen before is intact.
-    const auto less = [](const contact_key& x, const contact_key& y) { return key_less(x, y); };
-    if (std::includes(ever_.begin(), ever_.end(), intact_now_.begin(), intact_now_.end(), less))
-      return;
-    merged_.clear();
-    std::set_union(ever_.begin(), ever_.end(), intact_now_.begin(), intact_now_.end(),
-                   std::back_inserter(merged_), less);
-    ever_.swap(merged_);
-  }
-  /// Bonds ever seen intact.
-  std::size_t bonds_made() const {
-    catch_up();
-    return ever_.size();
-  }
-  std::size_t intact() const {
-    catch_up();
-    return intact_now_.size();
-  }
-  std::size_t broken() const {
-    catch_up();
-    return ever_.size() - intact_now_.size();
-  }
-
-  /// Every bond seen intact so far, sorted (what a checkpoint keeps).
-  const std::vector<contact_key>& ever() const {
-    catch_up();
-    return ever_;
-  }
-  /// Continues the count after a restart from the bonds seen intact before the checkpoint; the
-  /// next update adds those intact now.
-  void resume(std::vector<contact_key> ever) {
-    require(std::is_sorted(ever.begin(), ever.end()) &&
-                std::adjacent_find(ever.begin(), ever.end()) == ever.end(),
-            "bond_tracker: resume needs sorted, unique contact keys");
-    ever_ = std::move(ever);
-    intact_now_.clear();
-    refresh_ = nullptr;
-  }
-
- private:
-  /// The update the last observer call left for when a count is read.
-  void catch_up() const {
-    if (!refresh_) return;
-    const std::function<void()> f = std::move(refresh_);
-    refresh_ = nullptr;
-    f();
-  }
-
-  std::vector<contact_key> ever_, intact_now_, merged_;
-  std::size_t replacements_ = 0;
-  int full_updates_ = 1;  // the first call reads every state
-  mutable std::function<void()> refresh_;
-};
-
-/// CSV history of chosen block nodes: time, then per node its position, displacement and
-/// velocity (D components each), in columns named `<label>_x`, `<label>_ux`, `<label>_vx`, ...
-class point_monitor {
- public:
-  point_monitor(const std::filesystem::path& path, std::vector<index> nodes,
-                std::vector<std::string> labels, int dim)
-      : nodes_(std::move(nodes)), csv_(path, columns(labels, dim, nodes_.size())), dim_(dim) {}
-  /// Continues the history in `path` from its first `keep` bytes (csv_writer's resume).
-  point_monitor(const std::filesystem::path& path, std::vector<index> nodes,
-                std::vector<std::string> labels, int dim, std::uintmax_t keep)
-      : nodes_(std::move(nodes)),
-        csv_(path, columns(labels, dim, nodes_.size()), keep),
-        dim_(dim) {}
-  const csv_writer& csv() const { return csv_; }
-
-  template <class Model>
-  void operator()(const Model& m) {
-    std::vector<double> row{m.time};
-    for (index n : nodes_) {
-      require(n >= 0 && n < m.blocks.nodes.size(), "point_monitor: node ", n, " does not exist (",
-              m.blocks.nodes.size(), " block nodes)");
-      const auto& x = m.blocks.nodes.x[n];
-      for (int k = 0; k < dim_; ++k) row.push_back(x[k]);
-      for (int k = 0; k < dim_; ++k) row.push_back(x[k] - m.blocks.nodes.x0[n][k]);
-      for (int k = 0; k < dim_; ++k) row.push_back(m.blocks.nodes.v[n][k]);
-    }
-    csv_.row(row);
-  }
-
- private:
-  static std::vector<std::string> columns(const std::vector<std::string>& labels, int dim,
-                                          std::size_t count) {
-    require(labels.size() == count, "point_monitor: ", labels.size(), " labels for ", count,
-            " nodes");
-    require(dim == 2 || dim == 3, "point_monitor: dimension must be 2 or 3, got ", dim);
-    std::vector<std::string> c{"time"};
-    const char* axis[] = {"x", "y", "z"};
-    for (const auto& l : labels)
-      for (const char* q : {"", "u", "v"})
-        for (int k = 0; k < dim; ++k) c.push_back(l + "_" + q + axis[k]);
-    return c;
-  }
-  std::vector<index> nodes_;
-  csv_writer csv_;
-  int dim_;
-};
-
-/// CSV history of global quantities: time, kinetic energy, total mass, particle count, live
-/// elements, elements replaced, intact and broken bonds (from a bond_tracker that the caller
-/// keeps up to date), time step.
-class global_monitor {
- public:
-  global_monitor(const std::filesystem::path& path, const bond_tracker* bonds = nullptr)
-      : bonds_(bonds), csv_(path, columns()) {}
-  /// Continues the history in `path` from its first `keep` bytes (csv_writer's resume).
-  global_monitor(const std::filesystem::path& path, const bond_tracker* bonds, std::uintmax_t keep)
-      : bonds_(bonds), csv_(path, columns(), keep) {}
-  const csv_writer& csv() const { return csv_; }
-
-  template <class Model>
-  void operator()(const Model& m) {
-    csv_.row({m.time, m.kinetic_energy(), m.total_mass(), static_cast<double>(m.particles.size()),
-              static_cast<double>(m.live_elements()), static_cast<double>(m.replacements.size()),
-              bonds_ ? static_cast<double>(bonds_->intact()) : 0.0,
-              bonds_ ? static_cast<double>(bonds_->broken()) : 0.0, m.time_step()});
-  }
-
- private:
-  static std::vector<std::string> columns() {
-    return {"time",         "kinetic_energy", "total_mass",
-            "particles",    "live_elements",  "replaced_elements",
-            "intact_bonds", "broken_bonds",   "time_step"};
-  }
-  const bond_tracker* bonds_;
-  csv_writer csv_;
 };
 
 }  // namespace bpcm
