@@ -97,6 +97,11 @@ add_test(NAME headers COMMAND bpcm_test_headers)
 set_tests_properties(headers PROPERTIES LABELS "unit")
 endif()
 
+# ---- no header includes one of a higher layer (docs/architecture.md) ----
+add_test(NAME layers COMMAND ${BPCM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
+                             ${PROJECT_SOURCE_DIR}/include)
+set_tests_properties(layers PROPERTIES LABELS "unit")
+
 # ---- a wrong configuration must fail to compile with a readable "bpcm:" message ----
 file(GLOB compile_fail_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/*.cpp)
 foreach(source IN LISTS compile_fail_sources)
