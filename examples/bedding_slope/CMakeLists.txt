@@ -27,6 +27,11 @@ if(BPCM_BUILD_TESTS)
   set_tests_properties(example_bedding_slope_rejects_unknown PROPERTIES
     PASS_REGULAR_EXPRESSION "bpcm: bedding_slope: unknown option '--frobnicate'"
     LABELS "example;no_sanitize")
+  add_test(NAME example_bedding_slope_rejects_radius_ratio
+           COMMAND bedding_slope --min-radius-ratio 1.5)
+  set_tests_properties(example_bedding_slope_rejects_radius_ratio PROPERTIES
+    PASS_REGULAR_EXPRESSION "bpcm: bedding_slope: --min-radius-ratio must lie in \\[0, 1\\), got 1.5"
+    LABELS "example;no_sanitize")
   # Restart: a run to 1.0 s, and one to 0.5 s with a checkpoint there continued to 1.0 s by
   # --restart, end with the same closing line, frame count, mass and bond counts, also when the
   # restart writes into an empty folder; a restart that asks for another scene than the
