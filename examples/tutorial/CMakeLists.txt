@@ -2,7 +2,7 @@
 # ctest of the same name that passes when the program's own closed-form check does (exit 0).
 # They run for well under a second each and are compiled at -O1: it halves their compile against
 # the build type's -O2/-O3 (docs/tutorial.md), and their physics does not need more.
-foreach(step IN ITEMS step-01 step-02 step-03)
+foreach(step IN ITEMS step-01 step-02 step-03 step-04 step-05)
   add_executable(${step} ${step}/main.cpp)
   target_link_libraries(${step} PRIVATE bpcm::bpcm)
   target_compile_options(${step} PRIVATE ${bpcm_warnings} -O1)
