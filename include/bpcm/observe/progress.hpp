@@ -27,7 +27,9 @@ class progress {
     const auto now = clock::now();
     if (!interactive_ || std::chrono::duration<double>(now - last_).count() < min_interval) return;
     last_ = now;
-    std::fputs(("\r" + line(time, end_time, steps, particles, now) + "\033[K").c_str(), stdout);
+    // printf, not "\r" + line(...): GCC 12 at -O3 inlines that operator+ into a caller's loop
+    // and warns of an overlapping memcpy that cannot happen (-Wrestrict, an error with -Werror).
+    std::printf("\r%s\033[K", line(time, end_time, steps, particles, now).c_str());
     std::fflush(stdout);
   }
 
