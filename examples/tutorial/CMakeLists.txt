@@ -1,7 +1,7 @@
 # The tutorial (docs/tutorial.md): five short programs in the style of deal.II's step-N, each a
 # ctest of the same name that passes when the program's own closed-form check does (exit 0).
-# They run for well under a second each and are compiled at -O1: it halves their compile against
-# the build type's -O2/-O3 (docs/tutorial.md), and their physics does not need more.
+# Each runs for a second or less; they are compiled at -O1, which saves a sixth of their
+# compile against -O2 (docs/tutorial.md) and is all the speed they need.
 foreach(step IN ITEMS step-01 step-02 step-03 step-04 step-05)
   add_executable(${step} ${step}/main.cpp)
   target_link_libraries(${step} PRIVATE bpcm::bpcm)

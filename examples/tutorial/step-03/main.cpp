@@ -77,9 +77,9 @@ int main() {
   const double v_exact = std::sqrt(2.0 * g * drop);
   const double velocity_ratio = v_out / v_in, height_ratio = peak / drop;
   std::printf(
-      "step-03: impact %.4f m/s (free fall %.4f m/s), rebound %.4f m/s: v_out/v_in = %.4f (e = "
-      "%.2f), h1/h0 = %.4f (e^2 = %.4f)\n",
-      v_in, v_exact, v_out, velocity_ratio, e, height_ratio, e * e);
+      "step-03: %lld steps of %.3g s; impact %.4f m/s (free fall %.4f m/s), rebound %.4f m/s: "
+      "v_out/v_in = %.4f (e = %.2f), h1/h0 = %.4f (e^2 = %.4f)\n",
+      m.step_count, m.time_step(), v_in, v_exact, v_out, velocity_ratio, e, height_ratio, e * e);
   const bool ok = left && std::abs(v_in - v_exact) < 1e-2 * v_exact &&
                   std::abs(velocity_ratio - e) < 1e-2 * e &&
                   std::abs(height_ratio - e * e) < 1e-2 * e * e;
