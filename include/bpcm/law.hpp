@@ -17,4 +17,5 @@
 #include "bpcm/law/mohr_coulomb_softening.hpp"
 #include "bpcm/law/principal_stress.hpp"
 #include "bpcm/law/restitution.hpp"
+#include "bpcm/law/traits.hpp"
 #include "bpcm/law/viscous_damping.hpp"

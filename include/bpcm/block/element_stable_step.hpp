@@ -28,6 +28,7 @@
 
 #include "bpcm/block/element_kinematics.hpp"
 #include "bpcm/core/concepts.hpp"
+#include "bpcm/law/traits.hpp"
 
 namespace bpcm {
 
@@ -49,11 +50,12 @@ double stiffest_modulus(double p_wave, double bulk) {
   return std::max(p_wave + (D - 1) * lame, p_wave - lame);
 }
 
-/// κ of a block law: from its bulk modulus where it states one (`L::bulk_modulus(p)`), else the
-/// bound D·M, which holds for any law whose largest uniaxial-strain modulus is M.
+/// κ of a block law: from its bulk modulus where it states one (`L::bulk_modulus(p)`,
+/// block_law_traits::bulk_modulus), else the bound D·M, which holds for any law whose largest
+/// uniaxial-strain modulus is M.
 template <int D, block_law L>
 double stiffest_modulus(const typename L::params& p) {
-  if constexpr (requires { L::bulk_modulus(p); })
+  if constexpr (block_law_traits<L>::bulk_modulus)
     return stiffest_modulus<D>(L::p_wave_modulus(p), L::bulk_modulus(p));
   else
     return D * L::p_wave_modulus(p);

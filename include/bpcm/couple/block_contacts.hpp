@@ -36,6 +36,7 @@
 #include "bpcm/law/contact_history.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/law/contact_table.hpp"
+#include "bpcm/law/traits.hpp"
 
 namespace bpcm {
 
@@ -144,11 +145,11 @@ class block_contact_set {
       sorted_.push_back(contacts_[i]);
     }
     contacts_.swap(sorted_);
-    if constexpr (bonding_contact_law<Law, D>) hold_open_bonds(s);
+    if constexpr (contact_law_traits<Law, D>::bondable) hold_open_bonds(s);
     history.merge(keys_, [&](std::size_t i, std::size_t, const contact_key& before) {
       return moved_on(s, before, contacts_[i]);
     });
-    if constexpr (bonding_contact_law<Law, D>) bond_first_contacts(s, table);
+    if constexpr (contact_law_traits<Law, D>::bondable) bond_first_contacts(s, table);
     for (std::size_t i = 0; i < contacts_.size(); ++i)
       if (-contacts_[i].hit.gap > stale_overlap * mother_size(s, contacts_[i]))
         start_unloaded<Law, D>(history.state(static_cast<index>(i)));
@@ -269,7 +270,7 @@ class block_contact_set {
 
   /// Whether some contact parameters carry a restitution e < 1 (a law with a damping ratio ζ).
   static bool restitution_in(const contact_table<params>& table) {
-    if constexpr (requires(const params& q) { q.zeta > 0.0; }) {
+    if constexpr (contact_law_traits<Law, D>::restitution_ratio) {
       for (std::size_t i = 0; i < table.entries().size(); ++i)
         if (table.entries_set()[i] && table.entries()[i].zeta > 0.0) return true;
     }
@@ -429,7 +430,7 @@ class block_contact_set {
       if (std::find(bonded_bodies_.begin(), bonded_bodies_.end(), pair) == bonded_bodies_.end())
         continue;
       state& st = history.state(static_cast<index>(i));
-      if constexpr (requires { bool(st.started); })
+      if constexpr (contact_law_traits<Law, D>::has_started_flag)
         if (st.started) continue;  // already loaded: bond_bodies() came after it formed
       st = Law::template bonded_state<D>(params_of(s, table, c));
     }

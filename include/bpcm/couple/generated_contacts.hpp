@@ -48,6 +48,7 @@
 #include "bpcm/geometry/narrow_phase.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/law/contact_stiffness.hpp"
+#include "bpcm/law/traits.hpp"
 
 namespace bpcm {
 
@@ -207,7 +208,7 @@ struct generated_contacts {
         }
       }
       if (!touching && crossings.size() == first_record) continue;
-      if constexpr (bonding_contact_law<Law, D>) {
+      if constexpr (contact_law_traits<Law, D>::bondable) {
         if (bonds == first_contact_bonds::contact_table) {
           *states[i] = Law::template bonded_state<D>(params_of(c));
         } else if (bonds == first_contact_bonds::failed_element) {
@@ -219,7 +220,7 @@ struct generated_contacts {
               const auto [t, co] = strength_of(origin[p]);
               tensile = std::min(tensile, t), cohesion = std::min(cohesion, co);
             }
-          if constexpr (requires { Law::template bonded_state<D>(params_of(c), 0.0, 0.0); }) {
+          if constexpr (contact_law_traits<Law, D>::takes_element_strength) {
             *states[i] = Law::template bonded_state<D>(params_of(c), tensile, cohesion);
           } else {
             fail(
@@ -229,7 +230,7 @@ struct generated_contacts {
         }
       }
     }
-    if constexpr (requires(state s) { Law::template preload<D>(s, 0.0, vec<D>()); }) {
+    if constexpr (contact_law_traits<Law, D>::preloadable) {
       // Σ A_c per side, then each contact's share of its side's measure.
       std::vector<std::pair<index, double>> sum;
       for (const auto& x : crossings) sum.push_back({x.side, x.area});

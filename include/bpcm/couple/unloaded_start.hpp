@@ -16,24 +16,17 @@
 
 #include "bpcm/core/dimension.hpp"
 #include "bpcm/core/types.hpp"
+#include "bpcm/law/traits.hpp"
 
 namespace bpcm {
 
 /// Overlap, as a fraction of the contact's size, beyond which a fresh contact is stale.
 inline constexpr double stale_overlap = 0.01;
 
-/// Whether a contact law's state can be started unloaded (it knows whether it has started, and
-/// can be preloaded).
-template <class Law, int D>
-concept unloaded_start_law = requires(typename Law::template state<D> s) {
-  bool(s.started);
-  Law::template preload<D>(s, 0.0, vec<D>());
-};
-
 /// Starts a contact that has not started yet from zero force (a no-op for laws that cannot).
 template <class Law, int D>
 void start_unloaded(typename Law::template state<D>& s) {
-  if constexpr (unloaded_start_law<Law, D>)
+  if constexpr (contact_law_traits<Law, D>::starts_unloaded)
     if (!s.started) Law::template preload<D>(s, 0.0, vec<D>::Zero());
 }
 

@@ -51,6 +51,7 @@
 #endif
 
 #include "bpcm/core/error.hpp"
+#include "bpcm/law/traits.hpp"
 #include "bpcm/solve/model.hpp"
 
 namespace bpcm {
@@ -470,7 +471,7 @@ struct checkpoint_access {
               "semi-spring on facet ", s.facet, " of ", facets.size());
     contact_history<typename M::state> particle_history, block_history;
     at = r.position();
-    load_history(particle_history, r, "particle contact history");
+    load_history<M>(particle_history, r, "particle contact history");
     // The particle phase makes every pair of this history a candidate at its next rebuild.
     for (const contact_key& k : particle_history.keys()) {
       const bool pair = k.kind == contact_kind::particle_particle;
@@ -481,7 +482,7 @@ struct checkpoint_access {
               at, "particle contact (", k.a, ", ", k.b, ") for ", np, " particles and ", ne,
               " elements");
     }
-    load_history(block_history, r, "block contact history");
+    load_history<M>(block_history, r, "block contact history");
     std::vector<std::pair<index, voigt>> pending;
     r.get(pending, "pending generated-contact stresses");
     r.check(r.done(), r.position(), "payload has trailing bytes");
@@ -558,7 +559,7 @@ struct checkpoint_access {
     for (index i = 0; i < h.size(); ++i) states.push_back(h.state(i));
     w.put(states);
   }
-  template <class H>
+  template <class M, class H>
   static void load_history(H& h, detail::checkpoint_reader& r, const char* what) {
     std::vector<contact_key> keys;
     std::vector<std::remove_cvref_t<decltype(h.state(0))>> states;
@@ -567,7 +568,7 @@ struct checkpoint_access {
     r.check(keys.size() == states.size(), at, what, ": ", keys.size(), " keys but ", states.size(),
             " states");
     for (const auto& state : states)
-      if constexpr (requires { state.started; })
+      if constexpr (contact_law_traits<typename M::contact_law_type, M::D>::has_started_flag)
         r.check(flag_byte(state.started), at, what, ": a contact state flag is not 0 or 1");
     for (std::size_t i = 1; i < keys.size(); ++i)
       r.check(keys[i - 1] < keys[i], at, what, ": keys not sorted at ", i);

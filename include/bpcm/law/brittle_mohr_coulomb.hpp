@@ -231,6 +231,13 @@ struct brittle_mohr_coulomb {
     return k.radius_2;
   }
 
+  /// The state when the two bodies swap roles: the shear force on body 2 changes sign; the
+  /// normal force and the bond strengths are symmetric (solve/spatial_sort.hpp).
+  template <int D>
+  static void mirror(state<D>& s) {
+    s.fs = -s.fs;
+  }
+
   /// True while the contact still has tensile strength or cohesion.
   template <int D>
   static bool intact(const state<D>& s) {

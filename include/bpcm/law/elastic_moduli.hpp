@@ -54,28 +54,4 @@ struct elastic_moduli {
   }
 };
 
-namespace detail {
-/// Block-law parameters that state their elastic moduli, as `elastic` (linear_elastic) or
-/// `input.elastic` (mohr_coulomb_softening).
-template <class P>
-concept states_elastic_moduli = requires(const P& p) {
-  { p.elastic } -> std::convertible_to<const elastic_moduli&>;
-}
-|| requires(const P& p) {
-  { p.input.elastic } -> std::convertible_to<const elastic_moduli&>;
-};
-
-/// The elastic moduli of a block law's parameters.
-template <class P>
-const elastic_moduli& elastic_moduli_of(const P& p) {
-  if constexpr (requires { p.elastic; }) {
-    return p.elastic;
-  } else {
-    static_assert(
-        requires { p.input.elastic; }, "bpcm: the block law's parameters state no elastic moduli");
-    return p.input.elastic;
-  }
-}
-}  // namespace detail
-
 }  // namespace bpcm

@@ -27,6 +27,7 @@ struct linear_elastic {
   }
   static double p_wave_modulus(const params& p) { return p.elastic.alpha1(); }
   static double bulk_modulus(const params& p) { return p.elastic.bulk; }
+  static const elastic_moduli& moduli(const params& p) { return p.elastic; }
 };
 
 }  // namespace bpcm

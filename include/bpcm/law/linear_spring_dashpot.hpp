@@ -84,6 +84,13 @@ struct linear_spring_dashpot {
     return {p.kn, p.kt};
   }
 
+  /// The state when the two bodies swap roles: the shear history ξ, the tangential displacement
+  /// of body 2 relative to body 1, changes sign (solve/spatial_sort.hpp).
+  template <int D>
+  static void mirror(state<D>& s) {
+    s.shear = -s.shear;
+  }
+
   /// The restitution dashpot c_n (N·s/m) of the contact k: ζ on k_n and m*, 0 for e = 1. The
   /// batched pair kernel adds it to the lanes' cn (solve/pair_kernel.hpp); force() adds it itself.
   template <int D>

@@ -439,6 +439,7 @@ struct mohr_coulomb_softening {
   static double tensile_strength(const params&, const state& s) { return s.t; }
   static double p_wave_modulus(const params& p) { return p.a1; }
   static double bulk_modulus(const params& p) { return p.input.elastic.bulk; }
+  static const elastic_moduli& moduli(const params& p) { return p.input.elastic; }
   /// Equivalent plastic strains for output: (κs, κt).
   static double shear_plastic_strain(const state& s) { return s.kappa_s; }
   static double tensile_plastic_strain(const state& s) { return s.kappa_t; }

@@ -67,6 +67,7 @@
 #include "bpcm/core/concepts.hpp"
 #include "bpcm/core/dimension.hpp"
 #include "bpcm/law/elastic_moduli.hpp"
+#include "bpcm/law/traits.hpp"
 
 namespace bpcm {
 
@@ -314,7 +315,8 @@ class energy_budget {
       std::array<vec<D>, E::nodes> v;
       for (int k = 0; k < E::nodes; ++k) v[k] = velocity[el.nodes[e][k]];
       s.strain += midstep_strain_energy<E>(
-          x, v, el.stress[e], detail::elastic_moduli_of(m.blocks.material_of(e).law), dt);
+          x, v, el.stress[e],
+          elastic_moduli_of<typename M::block_law_type>(m.blocks.material_of(e).law), dt);
     }
     return s;
   }

@@ -26,6 +26,7 @@
 #include "bpcm/core/types.hpp"
 #include "bpcm/io/vtk.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
+#include "bpcm/law/traits.hpp"
 
 namespace bpcm {
 
@@ -136,10 +137,7 @@ class model_frames {
     vtk::field stress{"stress", 6, {}}, alive{"alive", 1, {}}, body{"body", 1, {}};
     vtk::field cohesion{"cohesion", 1, {}}, tension{"tensile_strength", 1, {}};
     vtk::field kappa_s{"plastic_shear_strain", 1, {}}, kappa_t{"plastic_tensile_strain", 1, {}};
-    constexpr bool plastic = requires(const typename law::state& s) {
-      law::shear_plastic_strain(s);
-      law::tensile_plastic_strain(s);
-    };
+    constexpr bool plastic = block_law_traits<law>::plastic_strain;
     for (index e = 0; e < el.size(); ++e) {
       g.add_cell(type, el.nodes[e]);
       const auto& s = el.stress[e];
@@ -224,7 +222,7 @@ class model_frames {
       fn.values.push_back(normal);
       fs.values.push_back((f - f.dot(c.normal) * c.normal).norm());
       bool intact = false;
-      if constexpr (requires(const typename Model::state& s) { law::template intact<D>(s); })
+      if constexpr (contact_law_traits<law, D>::bondable)
         if (const auto* s = history.find(c.key)) intact = law::template intact<D>(*s);
       bonded.values.push_back(intact ? 1.0 : 0.0);
       kind.values.push_back(c.key.kind == contact_kind::particle_particle ? 0.0 : 1.0);

@@ -18,6 +18,7 @@
 #include "bpcm/core/types.hpp"
 #include "bpcm/io/csv.hpp"
 #include "bpcm/law/contact_history.hpp"
+#include "bpcm/law/traits.hpp"
 
 namespace bpcm {
 
@@ -53,7 +54,7 @@ class bond_tracker {
     constexpr int D = Model::D;
     using law = typename Model::contact_law_type;
     intact_now_.clear();
-    if constexpr (requires(const typename Model::state& s) { law::template intact<D>(s); }) {
+    if constexpr (contact_law_traits<law, D>::bondable) {
       m.visit_pair_history([&](const contact_key& key, const typename Model::state& s) {
         if (law::template intact<D>(s)) intact_now_.push_back(key);
       });

@@ -32,6 +32,7 @@
 #include "bpcm/core/time_step.hpp"
 #include "bpcm/detect/brute_force.hpp"
 #include "bpcm/law/damping.hpp"
+#include "bpcm/law/traits.hpp"
 #include "bpcm/particle/particle_store.hpp"
 #include "bpcm/solve/particle_integrator.hpp"
 #include "bpcm/solve/particle_phase.hpp"
@@ -99,11 +100,21 @@ class dem_system : public particle_phase<D, Law, BroadPhase> {
 
   /// Bonds particles a and b with the initial strengths of their contact parameters; the bond
   /// holds them together (tension up to T·A_eq, Eq. 19) until it breaks, even across a gap.
-  void bond(index a, index b) requires bonding_contact_law<Law, D> { phase::bond(particles, a, b); }
+  void bond(index a, index b) {
+    static_assert(
+        contact_law_traits<Law, D>::bondable,
+        "bpcm: dem_system::bond needs a contact law that can bond (bonded_state<D>(p) and "
+        "intact<D>(s), contact_law_traits::bondable)");
+    phase::bond(particles, a, b);
+  }
 
   /// Bonds particle p to block cell `cell` (particle_phase::bond_to_block): it holds across a gap,
   /// on the cell's closest free facet, until Eq. 19 or Eq. 20 breaks it.
-  void bond_to_block(index p, index cell) requires bonding_contact_law<Law, D> {
+  void bond_to_block(index p, index cell) {
+    static_assert(
+        contact_law_traits<Law, D>::bondable,
+        "bpcm: dem_system::bond_to_block needs a contact law that can bond (bonded_state<D>(p) and "
+        "intact<D>(s), contact_law_traits::bondable)");
     require(cell >= 0 && cell < static_cast<index>(cells_.size()), "bond_to_block: block cell ",
             cell, " does not exist (", cells_.size(), " cells)");
     phase::bond_to_block(particles, p, cell, cell_material_[static_cast<std::size_t>(cell)]);

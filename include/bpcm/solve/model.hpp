@@ -57,6 +57,7 @@
 #include "bpcm/law/contact_stiffness.hpp"
 #include "bpcm/law/contact_table.hpp"
 #include "bpcm/law/damping.hpp"
+#include "bpcm/law/traits.hpp"
 #include "bpcm/particle/particle_store.hpp"
 #include "bpcm/solve/particle_integrator.hpp"
 #include "bpcm/solve/particle_phase.hpp"
@@ -207,14 +208,21 @@ class model {
   const params& contact_params(int a, int b) const { return phase_.contact_params(a, b); }
 
   /// Bonds particles a and b with the strengths of their contact parameters.
-  void bond(index a, index b) requires bonding_contact_law<contact_law_type, D> {
+  void bond(index a, index b) {
+    static_assert(contact_law_traits<contact_law_type, D>::bondable,
+                  "bpcm: model::bond needs a contact law that can bond (bonded_state<D>(p) and "
+                  "intact<D>(s), contact_law_traits::bondable)");
     phase_.bond(particles, a, b);
   }
 
   /// Bonds particle p to block element `element` with the strengths of their contact parameters:
   /// the bond holds across a gap, on the element's closest free facet, until Eq. 19 or Eq. 20
   /// breaks it or the element is replaced (particle_phase::bond_to_block).
-  void bond_to_block(index p, index element) requires bonding_contact_law<contact_law_type, D> {
+  void bond_to_block(index p, index element) {
+    static_assert(
+        contact_law_traits<contact_law_type, D>::bondable,
+        "bpcm: model::bond_to_block needs a contact law that can bond (bonded_state<D>(p) and "
+        "intact<D>(s), contact_law_traits::bondable)");
     const index ne = blocks.elements.size();
     require(p >= 0 && p < particles.size(), "bond_to_block: particle ", p, " does not exist (",
             particles.size(), " particles)");
@@ -228,7 +236,11 @@ class model {
   /// between them that the next detection finds start bonded with the tension and cohesion of
   /// their contact parameters (Eqs. 19–21 on each semi-spring's area). Contacts that form later,
   /// and those of a bond that broke, are frictional: the bond is brittle.
-  void bond_bodies(index a, index b) requires bonding_contact_law<contact_law_type, D> {
+  void bond_bodies(index a, index b) {
+    static_assert(
+        contact_law_traits<contact_law_type, D>::bondable,
+        "bpcm: model::bond_bodies needs a contact law that can bond (bonded_state<D>(p) and "
+        "intact<D>(s), contact_law_traits::bondable)");
     const index n = static_cast<index>(blocks.bodies.size());
     require(a >= 0 && b >= 0 && a < n && b < n && a != b, "bond_bodies: bad body pair (", a, ", ",
             b, ") for ", n, " bodies");
@@ -459,9 +471,10 @@ class model {
     // The strain energy as the energy budget measures it (at x^{n+½}); without elastic moduli
     // the law states none, and the preload is not bounded.
     double strain_energy = std::numeric_limits<double>::infinity();
-    if constexpr (detail::states_elastic_moduli<typename block_law_type::params>)
-      strain_energy = midstep_strain_energy<element_type>(
-          blocks.coordinates(e), snap.v, snap.stress, detail::elastic_moduli_of(material.law), dt_);
+    if constexpr (block_law_traits<block_law_type>::elastic_moduli)
+      strain_energy =
+          midstep_strain_energy<element_type>(blocks.coordinates(e), snap.v, snap.stress,
+                                              elastic_moduli_of<block_law_type>(material.law), dt_);
     replacements.push_back({time, e, first, static_cast<index>(spawned_.size()), 0.0, strain_energy,
                             snap.consistent_kinetic_energy() - snap.lumped_kinetic_energy()});
     topology_changed_ = true;
@@ -618,10 +631,7 @@ class model {
             settings.particles_per_chunk);
     phase_.particles_per_chunk = settings.particles_per_chunk;
     if (settings.bond_strength == inherited_strength::failed_element) {
-      constexpr bool takes_strength = requires(const params& p) {
-        contact_law_type::template bonded_state<D>(p, 0.0, 0.0);
-      };
-      require(takes_strength,
+      require(contact_law_traits<contact_law_type, D>::takes_element_strength,
               "model: bond_strength = failed_element needs a contact law with "
               "bonded_state(params, tensile, cohesion)");
     }
@@ -668,10 +678,7 @@ class model {
   /// or of a facet freed by the last replacements, found deeper than stale_overlap × its size
   /// starts unloaded (see start_unloaded).
   struct replacement_screen {
-    static constexpr bool active = requires(state st) {
-      bool(st.started);
-      contact_law_type::template preload<D>(st, 0.0, vec<D>());
-    };
+    static constexpr bool active = contact_law_traits<contact_law_type, D>::starts_unloaded;
     const model* m;
     void pair(index a, index b, double overlap, state& st) const {
       if constexpr (active) {

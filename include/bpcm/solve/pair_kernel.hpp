@@ -24,6 +24,7 @@
 #include "bpcm/law/contact_batch.hpp"
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/law/contact_table.hpp"
+#include "bpcm/law/traits.hpp"
 #include "bpcm/particle/particle_store.hpp"
 #include "bpcm/solve/pair_contact_list.hpp"
 
@@ -106,7 +107,7 @@ inline constexpr std::size_t pair_kernel_block = 128;
 /// (which hold pairs beyond contact) and screened contacts take the scalar path.
 template <class Law, int D, class Screen>
 inline constexpr bool pair_kernel_batched =
-    batch_contact_law<Law, D> && !bonding_contact_law<Law, D> && !Screen::active;
+    contact_law_traits<Law, D>::batched && !contact_law_traits<Law, D>::bondable && !Screen::active;
 
 /// The force kernel over all candidates, chunk by chunk: every thread adds the forces of its
 /// chunks' pairs to the particles of those chunks as it finds them, then every particle
@@ -121,7 +122,7 @@ BPCM_FLATTEN void pair_kernel(pair_contact_list<D, typename Law::template state<
                               pair_kernel_scratch<D>& scratch) {
   using params = typename Law::params;
   using packed_ball = typename pair_kernel_scratch<D>::packed_ball;
-  constexpr bool bonding = bonding_contact_law<Law, D>;
+  constexpr bool bonding = contact_law_traits<Law, D>::bondable;
   using namespace pair_kernel_detail;
   const index np = ps.size();
   [[maybe_unused]] const std::size_t ne = pairs.size();  // without OpenMP: unused
@@ -217,9 +218,7 @@ BPCM_FLATTEN void pair_kernel(pair_contact_list<D, typename Law::template state<
           }
           // The law's own dashpot of the pair's restitution (the lanes take one cn): the scalar
           // force() adds it itself. Zero for e = 1, which then leaves cn as it was.
-          if constexpr (requires {
-                          Law::template restitution_dashpot<D>(p, contact_kinematics<D>{});
-                        }) {
+          if constexpr (contact_law_traits<Law, D>::restitution_dashpot) {
             contact_kinematics<D> kin;
             kin.radius_1 = r[a];
             kin.radius_2 = r[b];

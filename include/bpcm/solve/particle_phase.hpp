@@ -61,6 +61,7 @@
 #include "bpcm/law/contact_kinematics.hpp"
 #include "bpcm/law/contact_table.hpp"
 #include "bpcm/law/damping.hpp"
+#include "bpcm/law/traits.hpp"
 #include "bpcm/particle/particle_store.hpp"
 #include "bpcm/solve/pair_contact_list.hpp"
 #include "bpcm/solve/pair_kernel.hpp"
@@ -86,7 +87,7 @@ class particle_phase {
  public:
   using params = typename Law::params;
   using state = typename Law::template state<D>;
-  static constexpr bool bonding = bonding_contact_law<Law, D>;
+  static constexpr bool bonding = contact_law_traits<Law, D>::bondable;
 
   BroadPhase broad;
   double contact_tolerance = 0.0;  ///< paper Eq. 2
@@ -787,7 +788,7 @@ class particle_phase {
       const params& p = params_of(s, c);
       contact_kinematics<D> k = kinematics(s, c, dt);
       // Rolling resistance: the particle's spin against the rigid rotation of the facet.
-      if constexpr (requires { Law::rolls(p); })
+      if constexpr (contact_law_traits<Law, D>::rolls)
         if (Law::rolls(p) && c.facet != no_index) {
           const auto& nodes = s.facets[static_cast<std::size_t>(c.facet)].nodes;
           k.rotation =

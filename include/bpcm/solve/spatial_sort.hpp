@@ -7,8 +7,8 @@
 /// (solve/dem_system.hpp does it at Verlet rebuilds).
 ///
 /// Renumbering swaps the bodies of some particle pairs (a < b must hold in the new numbers), so
-/// the contact state must be mirrored: contact_state_mirror<Law> says how, for the laws of the
-/// library, or through a law's own `mirror<D>(state&)`.
+/// the contact state must be mirrored: through the law's own `mirror<D>(state&)`
+/// (contact_law_traits::mirrorable, law/traits.hpp).
 
 #include <algorithm>
 #include <cmath>
@@ -21,47 +21,23 @@
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/morton.hpp"
 #include "bpcm/core/types.hpp"
-#include "bpcm/law/brittle_mohr_coulomb.hpp"
-#include "bpcm/law/linear_spring_dashpot.hpp"
+#include "bpcm/law/traits.hpp"
 #include "bpcm/particle/particle_store.hpp"
 
 namespace bpcm {
 
 /// How the state of a contact changes when its two bodies swap roles (body 1 ↔ body 2): the
 /// normal and the relative displacement change sign, so every vector held "on body 2" or "of
-/// body 2 relative to body 1" does too; scalars stay. `available` is false for a law that says
-/// nothing, and sorting is then refused.
+/// body 2 relative to body 1" does too; scalars stay. The law says how, by its
+/// `mirror<D>(state&)` (contact_law_traits::mirrorable); `available` is false for a law that
+/// says nothing, and sorting is then refused.
 template <class Law>
 struct contact_state_mirror {
   template <int D>
-  static constexpr bool available = requires(typename Law::template state<D>& s) {
-    Law::template mirror<D>(s);
-  };
+  static constexpr bool available = contact_law_traits<Law, D>::mirrorable;
   template <int D>
   static void apply(typename Law::template state<D>& s) {
     Law::template mirror<D>(s);
-  }
-};
-
-/// Shear history ξ: the tangential displacement of body 2 relative to body 1.
-template <>
-struct contact_state_mirror<linear_spring_dashpot> {
-  template <int D>
-  static constexpr bool available = true;
-  template <int D>
-  static void apply(linear_spring_dashpot::state<D>& s) {
-    s.shear = -s.shear;
-  }
-};
-
-/// Shear force on body 2; the normal force and the bond strengths are symmetric.
-template <>
-struct contact_state_mirror<brittle_mohr_coulomb> {
-  template <int D>
-  static constexpr bool available = true;
-  template <int D>
-  static void apply(brittle_mohr_coulomb::state<D>& s) {
-    s.fs = -s.fs;
   }
 };
 
