@@ -5,4 +5,5 @@
 
 #include "bpcm/couple/particle_block_force.hpp"
 #include "bpcm/couple/replacement.hpp"
+#include "bpcm/couple/replacement_criterion.hpp"
 #include "bpcm/couple/semi_spring.hpp"

@@ -4,6 +4,7 @@
 /// contract of its role: a user type that satisfies it can replace the library's own policy.
 /// `check_config<Config>()` (core/config.hpp) turns a failed concept into a `bpcm:` message.
 
+#include <array>
 #include <concepts>
 #include <random>
 #include <span>
@@ -28,20 +29,34 @@ concept dimension_traits = requires {
 }
 &&(T::value == 2 || T::value == 3);
 
-/// A finite element over straight-sided simplices: its dimension, its node count, its measure
-/// (signed area/volume from node coordinates; positive when correctly oriented) and the
-/// gradients of its shape functions (one column per node).
-/// Its `name` appears in error messages. Everything else an element needs (velocity gradient,
-/// internal forces, lumped mass, smallest altitude) is written once from these in
-/// block/element_kinematics.hpp.
+/// The members every element type declares: its dimension, its node count, its name (for error
+/// messages) and the type of its node coordinates.
 template <class E>
-concept element = requires {
+concept element_members = requires {
   { E::dim } -> std::convertible_to<int>;
   { E::nodes } -> std::convertible_to<int>;
   { E::name } -> std::convertible_to<const char*>;
-  typename E::coordinates;  // std::array<vec<dim>, nodes>
-}
-&&requires(const typename E::coordinates& x) {
+  typename E::coordinates;
+};
+
+/// A straight-sided simplex: dim 2 or 3 and nodes == dim + 1 (tri3, tet4). The library's
+/// facets, block contacts, replacement snapshot (element_snapshot's D + 1 nodes) and Eq. 29
+/// velocity field are written for linear simplices; another shape is refused.
+template <class E>
+concept simplex_element = element_members<E> &&(E::dim == 2 || E::dim == 3) &&
+                          (E::nodes == E::dim + 1);
+
+/// A finite element over straight-sided simplices: a simplex_element whose `coordinates` are
+/// `std::array<vec<dim>, nodes>`, with its measure `signed_measure(x)` (signed area/volume from
+/// node coordinates; positive when correctly oriented) and the gradients of its shape functions
+/// `shape_gradients(x)` (a dim × nodes matrix, one column per node, constant over the element).
+/// Everything else an element needs (velocity gradient, internal forces, lumped mass, smallest
+/// altitude, stable step) is written once from these in block/element_kinematics.hpp and
+/// block/element_stable_step.hpp.
+template <class E>
+concept element = simplex_element<E> &&
+    std::same_as<typename E::coordinates, std::array<vec<E::dim>, E::nodes>> &&
+    requires(const typename E::coordinates& x) {
   { E::signed_measure(x) } -> std::convertible_to<double>;
   { E::shape_gradients(x) } -> std::convertible_to<Eigen::Matrix<double, E::dim, E::nodes>>;
 };
@@ -134,6 +149,19 @@ template <int D>
 struct element_snapshot;
 template <int D>
 struct spawned_particle;
+
+/// What a replacement criterion sees of one element (couple/replacement_criterion.hpp).
+template <class L>
+struct element_condition;
+
+/// A replacement criterion for block law L: `C::failed(e)` says whether the live element `e`
+/// (its block-law parameters, law state and stress, an element_condition<L>) has failed and is
+/// to be replaced by particles now. Static and stateless, like the laws; the library's is
+/// `strength_exhausted` (cohesion or tensile strength at zero, Eq. 14).
+template <class C, class L>
+concept replacement_criterion = requires(const element_condition<L>& e) {
+  { C::failed(e) } -> std::convertible_to<bool>;
+};
 
 /// A generation strategy: run-time `params` and `generate(p, element, rng, out)`, which appends
 /// the particles that replace one failed element (single_particle, random_cluster).

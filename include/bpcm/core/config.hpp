@@ -20,9 +20,21 @@ consteval bool check_config() {
       requires { typename C::element; },
       "bpcm: the Config must name its element, e.g. `using element = bpcm::tri3;`");
   if constexpr (requires { typename C::element; }) {
-    static_assert(element<typename C::element>,
+    using E = typename C::element;
+    static_assert(element_members<E>,
                   "bpcm: Config::element does not model bpcm::element (it needs dim, nodes, name, "
                   "coordinates, signed_measure(x) and shape_gradients(x))");
+    if constexpr (element_members<E>) {
+      static_assert(simplex_element<E>,
+                    "bpcm: Config::element must be a straight-sided simplex (dim 2 or 3, nodes == "
+                    "dim + 1): facets, block contacts and replacement assume one");
+      if constexpr (simplex_element<E>) {
+        static_assert(element<E>,
+                      "bpcm: Config::element does not model bpcm::element (it needs coordinates = "
+                      "std::array<vec<dim>, nodes>, signed_measure(x) and shape_gradients(x) "
+                      "as a dim x nodes matrix)");
+      }
+    }
     if constexpr (element<typename C::element> && requires { C::dim; }) {
       static_assert(C::element::dim == C::dim,
                     "bpcm: Config::element is for another dimension than Config::dim");
@@ -61,6 +73,13 @@ consteval bool check_config() {
                     "bpcm: Config::generation does not model bpcm::generation_strategy (it needs "
                     "params and generate(p, element_snapshot, rng, out))");
     }
+  }
+  if constexpr (
+      requires { typename C::criterion; } && requires { typename C::block_law; }) {
+    static_assert(replacement_criterion<typename C::criterion, typename C::block_law>,
+                  "bpcm: Config::criterion does not model bpcm::replacement_criterion for "
+                  "Config::block_law (it needs a static `bool failed(const "
+                  "bpcm::element_condition<block_law>&)`)");
   }
   return true;
 }

@@ -2,8 +2,9 @@
 /// \file
 /// `bpcm::model<Config>`: blocks and particles together, composed at compile time from one
 /// policy per role (docs/architecture.md). The configuration names the dimension, the element, the
-/// block law, the contact law and the generation strategy; the broad phase (default `pocm`) and the
-/// damping (default `no_damping`) are optional:
+/// block law, the contact law and the generation strategy; the broad phase (default `pocm`), the
+/// damping (default `no_damping`) and the replacement criterion (default `strength_exhausted`)
+/// are optional (docs/customisation.md lists every role and its optional traits):
 ///
 ///     struct my_model {
 ///       static constexpr int dim = 2;
@@ -21,7 +22,8 @@
 ///  2. forces: element stresses and internal forces, gravity, every contact through the contact
 ///     law, spread on particles and block nodes so that momentum is conserved;
 ///  3. integrate: leap-frog for block nodes and particles (angle or quaternion for rotation);
-///  4. replace: every element whose cohesion or tensile strength has reached zero is deleted and
+///  4. replace: every element that the replacement criterion (`Config::criterion`, default
+///     `strength_exhausted`: cohesion or tensile strength at zero) declares failed is deleted and
 ///     the generation policy puts particles in its place (couple/replacement.hpp); their first
 ///     contacts inherit the element's strength and its stress (Eq. 30).
 /// Every loop runs in a fixed order, so a run is bit-identical when repeated with the same seed.
@@ -45,6 +47,7 @@
 #include "bpcm/couple/block_contacts.hpp"
 #include "bpcm/couple/generated_contacts.hpp"
 #include "bpcm/couple/replacement.hpp"
+#include "bpcm/couple/replacement_criterion.hpp"
 #include "bpcm/couple/semi_spring.hpp"
 #include "bpcm/couple/unloaded_start.hpp"
 #include "bpcm/detect/candidates.hpp"
@@ -75,6 +78,17 @@ requires requires {
 }
 struct broad_phase_of<C> {
   using type = typename C::broad_phase;
+};
+template <class C>
+struct criterion_of {
+  using type = strength_exhausted;
+};
+template <class C>
+requires requires {
+  typename C::criterion;
+}
+struct criterion_of<C> {
+  using type = typename C::criterion;
 };
 template <class C>
 struct damping_of {
@@ -156,6 +170,7 @@ class model {
   using generation_type = typename Config::generation;
   using broad_phase_type = typename detail::broad_phase_of<Config>::type;
   using damping_type = typename detail::damping_of<Config>::type;
+  using criterion_type = typename detail::criterion_of<Config>::type;
   using params = typename contact_law_type::params;
   using state = typename contact_law_type::template state<D>;
   static_assert(broad_phase<broad_phase_type, D>,
@@ -417,17 +432,26 @@ class model {
 
   // ---- replacement ----
 
-  /// Deletes every live element whose cohesion or tensile strength has reached zero and
-  /// generates its particles; returns how many elements were replaced.
+  /// Deletes every live element that the replacement criterion declares failed (by default
+  /// `strength_exhausted`: its cohesion or tensile strength has reached zero) and generates its
+  /// particles; returns how many elements were replaced.
   index replace_failed_elements() {
     index count = 0;
     for (index e = 0; e < blocks.elements.size(); ++e) {
       if (!blocks.elements.alive[e]) continue;
-      if (blocks.cohesion(e) > 0.0 && blocks.tensile_strength(e) > 0.0) continue;
+      if (!failed(e)) continue;
       replace(e);
       ++count;
     }
     return count;
+  }
+
+  /// Whether the replacement criterion declares live element e failed.
+  bool failed(index e) const {
+    const element_condition<block_law_type> c{e, blocks.material_of(e).law,
+                                              blocks.elements.state[e], blocks.elements.stress[e],
+                                              blocks.elements.volume0[e]};
+    return static_cast<bool>(criterion_type::failed(c));
   }
 
   /// Replaces element e by particles now (whatever its strength).
