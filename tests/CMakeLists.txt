@@ -101,6 +101,11 @@ endif()
 add_test(NAME layers COMMAND ${BPCM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
                              ${PROJECT_SOURCE_DIR}/include)
 set_tests_properties(layers PROPERTIES LABELS "unit")
+# The README's model excerpt is still in the tutorial program it is taken from (which ctest
+# compiles and runs as step-01).
+add_test(NAME readme_snippet COMMAND ${BPCM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_readme_snippet.py
+         ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/examples/tutorial/step-01/main.cpp)
+set_tests_properties(readme_snippet PROPERTIES LABELS "unit")
 
 # ---- a wrong configuration must fail to compile with a readable "bpcm:" message ----
 file(GLOB compile_fail_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/*.cpp)
