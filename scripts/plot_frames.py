@@ -189,9 +189,6 @@ def main():
     chosen = sorted(set(list(range(0, len(blocks), step)) + [len(blocks) - 1]))
     last_b = meshio.read(blocks[-1])
     last_p = read(particles[-1]) if particles else None
-    vmax = max(1e-9, np.linalg.norm(np.asarray(last_b.point_data["displacement"]), axis=1).max())
-    if last_p is not None and len(last_p.points):
-        vmax = max(vmax, np.linalg.norm(np.asarray(last_p.point_data["displacement"]), axis=1).max())
     limits = args.range
     if limits is None:
         pts = np.asarray(last_b.points)[:, :2]
@@ -204,6 +201,18 @@ def main():
         lo, hi = allp.min(axis=0), allp.max(axis=0)
         pad = 0.02 * (hi - lo).max()
         limits = [lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad]
+    # The colour scale: the largest displacement in the picture at the last frame (a particle
+    # that fell off the end of a run-out would otherwise stretch it to kilometres).
+    vmax = 1e-9
+    for mesh in (last_b, last_p):
+        if mesh is None or not len(mesh.points):
+            continue
+        xy = np.asarray(mesh.points)[:, :2]
+        inside = ((xy[:, 0] >= limits[0]) & (xy[:, 0] <= limits[1]) & (xy[:, 1] >= limits[2])
+                  & (xy[:, 1] <= limits[3]))
+        d = np.linalg.norm(np.asarray(mesh.point_data["displacement"]), axis=1)[inside]
+        if len(d):
+            vmax = max(vmax, d.max())
     times = read_times(args.folder, args.prefix)
     fixed = fixed_bodies(last_b)
     for i in chosen:
