@@ -75,6 +75,16 @@ if(BPCM_BUILD_TESTS OR BPCM_BUILD_EXAMPLES)
   find_package(CLI11 2.1 CONFIG REQUIRED)
 endif()
 
+# The scenes the examples run and the tests and benchmarks check (examples/scenes/: the paper's
+# slopes, the sliding particle, the block on an incline, the uniaxial test) as one header-only
+# target, included as "scenes/<name>.hpp"; examples/common/ (command line, restart) beside them.
+if(BPCM_BUILD_TESTS OR BPCM_BUILD_EXAMPLES OR BPCM_BUILD_BENCHMARKS)
+  add_library(bpcm_scenes INTERFACE)
+  target_include_directories(bpcm_scenes INTERFACE ${PROJECT_SOURCE_DIR}/examples
+                                                   ${PROJECT_SOURCE_DIR}/examples/common)
+  target_link_libraries(bpcm_scenes INTERFACE bpcm::bpcm)
+endif()
+
 if(BPCM_BUILD_TESTS)
   enable_testing()
   # Everything a test runs, and nothing else: `make test` builds this target, not `all`, so that

@@ -14,5 +14,4 @@ foreach(source IN LISTS bench_sources)
   target_compile_options(${name} PRIVATE ${bpcm_warnings} -march=native)
 endforeach()
 # The model benchmark steps the scenes of the landslide examples.
-target_include_directories(bpcm_bench_model PRIVATE ${PROJECT_SOURCE_DIR}/examples
-                                                    ${PROJECT_SOURCE_DIR}/examples/common)
+target_link_libraries(bpcm_bench_model PRIVATE bpcm_scenes)

@@ -25,9 +25,9 @@
 #include <utility>
 #include <vector>
 
-#include "bedding_slope/bedding_scene.hpp"
 #include "bpcm/solve/dem_system.hpp"
-#include "rsa_slope/rsa_scene.hpp"
+#include "scenes/bedding_scene.hpp"
+#include "scenes/rsa_scene.hpp"
 
 #if defined(_OPENMP)
 #include <omp.h>

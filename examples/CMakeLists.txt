@@ -1,7 +1,8 @@
 # Each examples/<name>/ folder holds one program with its own CMakeLists.txt. examples/common/
-# holds what they share: the command line (cli.hpp, on CLI11) and checkpoint/restart (restart.hpp).
-include_directories(${CMAKE_CURRENT_SOURCE_DIR}/common)
-link_libraries(CLI11::CLI11)
+# holds what they share: the command line (cli.hpp on CLI11, landslide_cli.hpp) and
+# checkpoint/restart (restart.hpp); examples/scenes/ the scenes that tests check too (the target
+# bpcm_scenes, top-level CMakeLists.txt).
+link_libraries(bpcm_scenes CLI11::CLI11)
 file(GLOB example_dirs CONFIGURE_DEPENDS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir IN LISTS example_dirs)
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)

@@ -27,9 +27,9 @@ function(bpcm_module_test module)
   if(BPCM_UNITY_TESTS)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   endif()
-  # CLI11: the io tests build the landslide examples' scenes, whose headers parse command lines.
+  # bpcm_scenes: the examples' scenes (examples/scenes/) that some tests check.
   target_link_libraries(${target} PRIVATE bpcm_doctest_main doctest::doctest bpcm::bpcm
-                                          CLI11::CLI11 ${arg_LINK})
+                                          bpcm_scenes ${arg_LINK})
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${target} PRIVATE ${bpcm_warnings})
   target_compile_definitions(${target} PRIVATE

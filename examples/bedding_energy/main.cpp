@@ -15,9 +15,9 @@
 #include <fstream>
 #include <string>
 
-#include "../bedding_slope/bedding_scene.hpp"
-#include "../common/cli.hpp"
 #include "bpcm/observe/energy_budget.hpp"
+#include "cli.hpp"
+#include "scenes/bedding_scene.hpp"
 
 int main(int argc, char** argv) {
   return examples::guarded_main([&] {

@@ -14,8 +14,8 @@
 #include <cstdio>
 #include <exception>
 
-#include "../rsa_slope/landslide_cli.hpp"
-#include "bedding_scene.hpp"
+#include "landslide_cli.hpp"
+#include "scenes/bedding_scene.hpp"
 
 namespace {
 

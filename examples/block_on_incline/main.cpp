@@ -23,8 +23,8 @@
 #include "bpcm/core/error.hpp"
 #include "bpcm/io/csv.hpp"
 #include "cli.hpp"
-#include "incline_case.hpp"
 #include "restart.hpp"
+#include "scenes/incline_case.hpp"
 
 namespace {
 

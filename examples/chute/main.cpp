@@ -32,13 +32,13 @@
 #include <string>
 #include <vector>
 
-#include "../common/cli.hpp"
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/parallel.hpp"
 #include "bpcm/detect/pocm.hpp"
 #include "bpcm/io/lammps_data.hpp"
 #include "bpcm/law/linear_spring_dashpot.hpp"
 #include "bpcm/solve/dem_system.hpp"
+#include "cli.hpp"
 
 namespace {
 

@@ -14,7 +14,7 @@
 #include <exception>
 
 #include "landslide_cli.hpp"
-#include "rsa_scene.hpp"
+#include "scenes/rsa_scene.hpp"
 
 int main(int argc, char** argv) {
   return examples::guarded_main([&] {

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "sliding_case.hpp"
+#include "scenes/sliding_case.hpp"
 
 namespace {
 

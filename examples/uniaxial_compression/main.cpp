@@ -32,7 +32,7 @@
 #include "bpcm/io/vtk.hpp"
 #include "cli.hpp"
 #include "restart.hpp"
-#include "uniaxial_model.hpp"
+#include "scenes/uniaxial_model.hpp"
 
 namespace {
 

@@ -10,10 +10,10 @@
 #include <numbers>
 #include <vector>
 
-#include "../../examples/uniaxial_compression/uniaxial_compression.hpp"
 #include "bpcm/block.hpp"
 #include "bpcm/law.hpp"
 #include "bpcm/mesh/structured.hpp"
+#include "scenes/uniaxial_compression.hpp"
 
 namespace {
 

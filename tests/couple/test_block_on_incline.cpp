@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "../../examples/block_on_incline/incline_case.hpp"
+#include "scenes/incline_case.hpp"
 
 namespace {
 

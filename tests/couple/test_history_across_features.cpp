@@ -13,8 +13,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "../../examples/block_on_incline/incline_case.hpp"
 #include "model_config.hpp"
+#include "scenes/incline_case.hpp"
 
 namespace across_features {
 using namespace bpcm;

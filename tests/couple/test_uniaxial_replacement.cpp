@@ -1,12 +1,12 @@
 // The uniaxial compression test on model<Config> with replacement of failed elements
-// (examples/uniaxial_compression/uniaxial_model.hpp), on a reduced mesh: replacement acts only
+// (examples/scenes/uniaxial_model.hpp), on a reduced mesh: replacement acts only
 // past the peak, so the UCS is that of the block-only run; a run repeats bit for bit.
 #include <doctest/doctest.h>
 
 #include <cmath>
 #include <vector>
 
-#include "../../examples/uniaxial_compression/uniaxial_model.hpp"
+#include "scenes/uniaxial_model.hpp"
 
 namespace {
 

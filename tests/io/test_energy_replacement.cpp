@@ -16,7 +16,7 @@
 #include <fstream>
 #include <string>
 
-#include "../../examples/bedding_slope/bedding_scene.hpp"
+#include "scenes/bedding_scene.hpp"
 
 using namespace bpcm;
 

@@ -10,8 +10,8 @@
 #include <memory>
 #include <string>
 
-#include "../../examples/bedding_slope/bedding_scene.hpp"
-#include "../../examples/rsa_slope/rsa_scene.hpp"
+#include "scenes/bedding_scene.hpp"
+#include "scenes/rsa_scene.hpp"
 
 namespace {
 namespace fs = std::filesystem;

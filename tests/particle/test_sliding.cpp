@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "../../examples/sliding_particle/sliding_case.hpp"
+#include "scenes/sliding_case.hpp"
 
 namespace {
 

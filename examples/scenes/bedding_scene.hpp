@@ -17,10 +17,10 @@
 #include <numbers>
 #include <vector>
 
-#include "../rsa_slope/landslide_common.hpp"
 #include "bpcm/block.hpp"
 #include "bpcm/law.hpp"
 #include "bpcm/solve/model.hpp"
+#include "landslide_common.hpp"
 
 namespace bedding {
 

@@ -9,9 +9,9 @@
 #include <omp.h>
 #endif
 
-#include "../common/cli.hpp"
 #include "bpcm/io/checkpoint.hpp"
-#include "landslide_common.hpp"
+#include "cli.hpp"
+#include "scenes/landslide_common.hpp"
 
 namespace landslide {
 
