@@ -85,6 +85,22 @@ inline double analytical_ucs(const options& o) {
   return 2.0 * o.cohesion * std::tan((45.0 + 0.5 * o.friction_deg) * std::numbers::pi / 180.0);
 }
 
+/// Books one curve sample (strain, platen stress) in `r`, keeping the peak, and says whether it
+/// is the last: the strain reached `max_strain`, or past the peak the stress dropped below
+/// `stop_fraction` of it. Shared by the block-only run below and the model run
+/// (uniaxial_model.hpp).
+inline bool record_sample(result& r, double strain, double stress, double max_strain,
+                          double stop_fraction) {
+  r.strain.push_back(strain);
+  r.stress.push_back(stress);
+  if (stress > r.peak_stress) {
+    r.peak_stress = stress;
+    r.peak_strain = strain;
+  }
+  return strain >= max_strain ||
+         (r.peak_stress > 0.0 && strain > r.peak_strain && stress < stop_fraction * r.peak_stress);
+}
+
 template <int D>
 using element_for = std::conditional_t<D == 2, bpcm::tri3, bpcm::tet4>;
 
@@ -166,15 +182,8 @@ result run(const options& o, Observer&& observe) {
     const double strain = displacement / o.height;
     if (strain >= next_sample) {
       const double stress = bpcm::force_sum(sys.nodes, top, axis) / area;
-      r.strain.push_back(strain);
-      r.stress.push_back(stress);
-      if (stress > r.peak_stress) {
-        r.peak_stress = stress;
-        r.peak_strain = strain;
-      }
       next_sample += sample_every;
-      const bool last = strain >= max_strain || (r.peak_stress > 0.0 && strain > r.peak_strain &&
-                                                 stress < o.stop_fraction * r.peak_stress);
+      const bool last = record_sample(r, strain, stress, max_strain, o.stop_fraction);
       observe(sys, strain, stress, last);
       if (last) break;
     }

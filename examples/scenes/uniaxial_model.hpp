@@ -151,15 +151,8 @@ result run_model(const options& o, const model_options& mo, Observer&& observe,
     const double strain = displacement / o.height;
     if (strain >= next_sample) {
       const double stress = bpcm::force_sum(nodes, top, axis) / area;
-      r.strain.push_back(strain);
-      r.stress.push_back(stress);
-      if (stress > r.peak_stress) {
-        r.peak_stress = stress;
-        r.peak_strain = strain;
-      }
       next_sample += sample_every;
-      const bool last = strain >= max_strain || (r.peak_stress > 0.0 && strain > r.peak_strain &&
-                                                 stress < o.stop_fraction * r.peak_stress);
+      const bool last = record_sample(r, strain, stress, max_strain, o.stop_fraction);
       observe(m, strain, stress, last);
       if (last) break;
     }
