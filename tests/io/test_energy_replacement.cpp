@@ -99,86 +99,96 @@ TEST_CASE(
   // The tiny 2D bedding slope of test_landslide_scenes.cpp: the body slides on the 15° interface
   // and, without contact and element damping, elements break into particles within the run (the
   // budget is what is tested here, not why they fail: docs/coupling.md, "Element damping").
-  bedding::geometry g = bedding::small();
-  g.particles_per_block = 6;
-  g.dissipative = false;
-  bedding::model<2> m(7);
-  bedding::build<2>(m, g);
-  m.use_stable_time_step();
-  m.settle(0.05);
-  energy_budget<2> budget(25);
-  double worst = 0.0, worst_closure = 0.0, worst_gain = -1e300, worst_jump = 0.0, last = 0.0;
-  double lift = 0.0;  // Σ m g·(cluster mass centre − element centroid) at replacement
-  std::size_t seen = 0;
-  auto track = [&](const auto& model) {
-    const energy_row& r = budget.current();
-    worst = std::max(worst, std::abs(r.residual));
-    worst_closure = std::max(worst_closure, std::abs(r.residual + r.block_dissipation));
-    worst_gain = std::max(worst_gain, r.accounted() - r.work_supports - r.replacement_potential -
-                                          budget.initial().mechanical());
-    if (model.replacements.size() > seen)
-      worst_jump = std::max(worst_jump, std::abs(r.residual - last));
-    for (; seen < model.replacements.size(); ++seen) {
-      const replacement_record& rec = model.replacements[seen];
-      vec<2> centroid = vec<2>::Zero(), centre = vec<2>::Zero();
-      for (bpcm::index n : model.blocks.elements.nodes[rec.element])
-        centroid += model.blocks.nodes.x[n] / 3.0;
-      double mass = 0.0;
-      for (bpcm::index i = rec.first_particle; i < rec.first_particle + rec.particle_count; ++i) {
-        centre += model.particles.m[i] * model.particles.x[i];
-        mass += model.particles.m[i];
+  // Once at one rate and once with the block nodes taking four substeps per particle step
+  // (model_settings::node_substeps): the budget books the nodes' work at their substeps.
+  for (const int substeps : {1, 4}) {
+    CAPTURE(substeps);
+    bedding::geometry g = bedding::small();
+    g.particles_per_block = 6;
+    g.dissipative = false;
+    bedding::model<2> m(7);
+    bedding::build<2>(m, g);
+    m.settings.node_substeps = substeps;
+    m.use_stable_time_step();
+    m.settle(0.05);
+    energy_budget<2> budget(25);
+    double worst = 0.0, worst_closure = 0.0, worst_gain = -1e300, worst_jump = 0.0, last = 0.0;
+    double lift = 0.0;  // Σ m g·(cluster mass centre − element centroid) at replacement
+    std::size_t seen = 0;
+    auto track = [&](const auto& model) {
+      const energy_row& r = budget.current();
+      worst = std::max(worst, std::abs(r.residual));
+      worst_closure = std::max(worst_closure, std::abs(r.residual + r.block_dissipation));
+      worst_gain = std::max(worst_gain, r.accounted() - r.work_supports - r.replacement_potential -
+                                            budget.initial().mechanical());
+      if (model.replacements.size() > seen)
+        worst_jump = std::max(worst_jump, std::abs(r.residual - last));
+      for (; seen < model.replacements.size(); ++seen) {
+        const replacement_record& rec = model.replacements[seen];
+        vec<2> centroid = vec<2>::Zero(), centre = vec<2>::Zero();
+        for (bpcm::index n : model.blocks.elements.nodes[rec.element])
+          centroid += model.blocks.nodes.x[n] / 3.0;
+        double mass = 0.0;
+        for (bpcm::index i = rec.first_particle; i < rec.first_particle + rec.particle_count; ++i) {
+          centre += model.particles.m[i] * model.particles.x[i];
+          mass += model.particles.m[i];
+        }
+        lift -= mass * model.gravity().dot(centre / mass - centroid);
       }
-      lift -= mass * model.gravity().dot(centre / mass - centroid);
+      last = r.residual;
+    };
+    m.run_until(1.2, budget, track);
+    CHECK(m.last_step_substeps() == substeps);
+    if (substeps == 1) {
+      std::ofstream csv(std::string(BPCM_TEST_BINARY_DIR) + "/energy_budget_bedding.csv");
+      csv.precision(10);
+      energy_row::header(csv);
+      for (const energy_row& row : budget.rows) row.write(csv);
+      budget.current().write(csv);
     }
-    last = r.residual;
-  };
-  m.run_until(1.2, budget, track);
-  {
-    std::ofstream csv(std::string(BPCM_TEST_BINARY_DIR) + "/energy_budget_bedding.csv");
-    csv.precision(10);
-    energy_row::header(csv);
-    for (const energy_row& row : budget.rows) row.write(csv);
-    budget.current().write(csv);
+    const energy_row& r = budget.current();
+    const double scale = budget.scale();
+    const double handover = r.replacement_kinetic - r.replaced_strain + r.preload;
+    INFO("steps ", m.step_count, ", replaced ", m.replacements.size(),
+         " elements; worst |residual| ", worst, " J, worst |residual + block dissipation| ",
+         worst_closure, " J, largest residual change at a replacement step ", worst_jump,
+         " J, largest gain ", worst_gain, " J, of scale ", scale, " J; potential released ",
+         budget.initial().potential - r.potential, " J, kinetic ",
+         r.kinetic_translation + r.kinetic_rotation, " J, contacts took ",
+         -r.work_contacts + r.preload, " J, block dissipation ", r.block_dissipation,
+         " J; replacement ", r.replacement, " J: kinetic ", r.replacement_kinetic, " J, strain ",
+         -r.replaced_strain, " J, potential ", r.replacement_potential, " J (clusters' lift ", lift,
+         " J), preload ", r.preload, " J");
+    MESSAGE("bedding: residual ", worst / scale, ", closure ", worst_closure / scale,
+            ", gain without the lift ", worst_gain / scale, ", replacement step ",
+            worst_jump / scale, " of ", scale, " J; replaced ", m.replacements.size(),
+            "; replacement ", r.replacement, " J = kinetic ", r.replacement_kinetic, " − strain ",
+            r.replaced_strain, " + potential ", r.replacement_potential, " (lift ", lift,
+            "); preload ", r.preload, " J; block dissipation ", r.block_dissipation, " J");
+    REQUIRE(m.replacements.size() > 0);
+    CHECK(r.replaced_strain > 0.0);
+    CHECK(r.preload > 0.0);
+    // The work–energy balance closes to round-off; the residual itself is the blocks' plastic
+    // work (positive: Mohr–Coulomb yielding dissipates), within 1 % of the energy scale.
+    CHECK(worst_closure < 1e-9 * scale);
+    CHECK(r.block_dissipation > 0.0);
+    CHECK(worst < 0.01 * scale);
+    CHECK(worst_jump < 1e-5 * scale);
+    // The potential the replacement books is the lift of the clusters' mass centres, taken here
+    // at x^{n+1}; random_cluster puts each cluster's mass centre on its element's centroid, so
+    // both are round-off against the energy scale. With substeps, the element's mass leaves
+    // nodes whose potential is taken at their own half step, x − ½h v, and enters particles
+    // taken at x − ½Δt v: the budget books −m g·v ½(Δt − h) per replaced element, 2·10⁻⁵ of
+    // the scale here.
+    CHECK(std::abs(r.replacement_potential - lift) < (substeps == 1 ? 1e-9 : 1e-4) * scale);
+    CHECK(std::abs(lift) < 1e-9 * scale);
+    // The kinetic and strain handover with the preload makes no energy worth speaking of (here it
+    // releases 67 J; the preload's softer springs can store more than the element's strain
+    // energy, so it is not negative in every scene), and apart from the lift the energy accounted
+    // for never exceeds the initial mechanical energy.
+    CHECK(handover < 1e-4 * scale);
+    CHECK(worst_gain < 1e-3 * scale);
   }
-  const energy_row& r = budget.current();
-  const double scale = budget.scale();
-  const double handover = r.replacement_kinetic - r.replaced_strain + r.preload;
-  INFO("steps ", m.step_count, ", replaced ", m.replacements.size(), " elements; worst |residual| ",
-       worst, " J, worst |residual + block dissipation| ", worst_closure,
-       " J, largest residual change at a replacement step ", worst_jump, " J, largest gain ",
-       worst_gain, " J, of scale ", scale, " J; potential released ",
-       budget.initial().potential - r.potential, " J, kinetic ",
-       r.kinetic_translation + r.kinetic_rotation, " J, contacts took ",
-       -r.work_contacts + r.preload, " J, block dissipation ", r.block_dissipation,
-       " J; replacement ", r.replacement, " J: kinetic ", r.replacement_kinetic, " J, strain ",
-       -r.replaced_strain, " J, potential ", r.replacement_potential, " J (clusters' lift ", lift,
-       " J), preload ", r.preload, " J");
-  MESSAGE("bedding: residual ", worst / scale, ", closure ", worst_closure / scale,
-          ", gain without the lift ", worst_gain / scale, ", replacement step ", worst_jump / scale,
-          " of ", scale, " J; replaced ", m.replacements.size(), "; replacement ", r.replacement,
-          " J = kinetic ", r.replacement_kinetic, " − strain ", r.replaced_strain, " + potential ",
-          r.replacement_potential, " (lift ", lift, "); preload ", r.preload,
-          " J; block dissipation ", r.block_dissipation, " J");
-  REQUIRE(m.replacements.size() > 0);
-  CHECK(r.replaced_strain > 0.0);
-  CHECK(r.preload > 0.0);
-  // The work–energy balance closes to round-off; the residual itself is the blocks' plastic
-  // work (positive: Mohr–Coulomb yielding dissipates), within 1 % of the energy scale.
-  CHECK(worst_closure < 1e-9 * scale);
-  CHECK(r.block_dissipation > 0.0);
-  CHECK(worst < 0.01 * scale);
-  CHECK(worst_jump < 1e-5 * scale);
-  // The potential the replacement books is the lift of the clusters' mass centres, taken here
-  // at x^{n+1}; random_cluster puts each cluster's mass centre on its element's centroid, so
-  // both are round-off against the energy scale.
-  CHECK(std::abs(r.replacement_potential - lift) < 1e-9 * scale);
-  CHECK(std::abs(lift) < 1e-9 * scale);
-  // The kinetic and strain handover with the preload makes no energy worth speaking of (here it
-  // releases 67 J; the preload's softer springs can store more than the element's strain
-  // energy, so it is not negative in every scene), and apart from the lift the energy accounted
-  // for never exceeds the initial mechanical energy.
-  CHECK(handover < 1e-4 * scale);
-  CHECK(worst_gain < 1e-3 * scale);
 }
 
 namespace handover {

@@ -70,9 +70,10 @@ bedding::geometry tiny_bedding() {
   return g;
 }
 
-std::string run_bedding(double t_end) {
+std::string run_bedding(double t_end, int substeps = 1) {
   bedding::model<2> m(7);
   bedding::build<2>(m, tiny_bedding());
+  m.settings.node_substeps = substeps;
   m.use_stable_time_step();
   m.settle(0.05);
   m.run_until(t_end);
@@ -121,6 +122,10 @@ TEST_CASE("bedding slope: a repeat with the same seed is bit-identical") {
   const std::string a = run_bedding(0.9), b = run_bedding(0.9);
   CHECK(a.size() > 0);
   CHECK(a == b);
+  // The same with the block nodes taking four substeps per particle step.
+  const std::string c = run_bedding(0.9, 4), d = run_bedding(0.9, 4);
+  CHECK(c == d);
+  CHECK(c != a);
 }
 
 TEST_CASE("rsa slope: bonded soil and rock blocks, mass kept, repeat bit-identical") {
@@ -128,9 +133,10 @@ TEST_CASE("rsa slope: bonded soil and rock blocks, mass kept, repeat bit-identic
   g.particles = 200;
   g.blocks = 1;
   g.porosity = 0.3;  // what 200 discs in this thin layer reach quickly
-  auto run = [&](double t_end) {
+  auto run = [&](double t_end, int substeps) {
     rsa::model m(g.seed);
     const rsa::scene s = rsa::build(m, g);
+    m.settings.node_substeps = substeps;
     REQUIRE(s.rock_bodies.size() == 1);
     REQUIRE(s.monitors.size() == 1);
     CHECK(m.particles.size() == 200);
@@ -138,6 +144,7 @@ TEST_CASE("rsa slope: bonded soil and rock blocks, mass kept, repeat bit-identic
     const double mass0 = m.total_mass();
     m.use_stable_time_step();
     m.run_until(t_end);
+    CHECK(m.last_step_substeps() == substeps);
     CHECK(all_finite(m));
     CHECK(m.total_mass() == mass0);  // nothing is replaced: the same sum, exactly
     // The soil moves down the slope under gravity.
@@ -147,6 +154,9 @@ TEST_CASE("rsa slope: bonded soil and rock blocks, mass kept, repeat bit-identic
     CHECK(dy < 0.0);
     return fingerprint(m);
   };
-  const std::string a = run(0.05), b = run(0.05);
+  const std::string a = run(0.05, 1), b = run(0.05, 1);
   CHECK(a == b);
+  // With the rock nodes taking four substeps per particle step (model_settings::node_substeps).
+  const std::string c = run(0.05, 4), d = run(0.05, 4);
+  CHECK(c == d);
 }

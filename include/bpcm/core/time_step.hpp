@@ -139,6 +139,16 @@ struct time_step_report {
   step_class governing = step_class::block_elements;  ///< the class that sets the step
   step_limit governing_entity;                        ///< and its entity
   std::array<step_limit, step_class_count> classes;   ///< each class alone
+  /// Multi-rate split (model_settings::node_substeps, docs/conventions.md "Multi-rate
+  /// stepping"): the block nodes take `substeps` steps of `node_step` per step of the particles.
+  /// One substep: a single rate, `node_step` = `time_step`.
+  int substeps = 1;
+  double node_step = 0.0;
+  /// The steps each rate allows on its own (with the safety factors): the block rate from the
+  /// elements and the block–block springs, the particle rate from the particles' springs and the
+  /// particle–block springs on the nodes (these act at the particles' rate).
+  double block_rate_step = 0.0;
+  double particle_rate_step = 0.0;
 
   /// "time step 2.1e-05 s = 0.5 x 4.2e-05 s, set by particle 17 (particle contacts)", then one
   /// line per class.
@@ -146,8 +156,14 @@ struct time_step_report {
     std::string out;
     char line[256];
     const double factor = governing == step_class::block_elements ? element_safety : contact_safety;
-    std::snprintf(line, sizeof line, "time step %.4g s = %.3g x %.4g s, set by %s %lld", time_step,
-                  factor, governing_entity.critical, step_entity_name(governing_entity.kind),
+    // A multi-rate step set by the block rate is n of its substeps.
+    const bool by_block_rate = substeps > 1 && (governing == step_class::block_elements ||
+                                                governing == step_class::block_springs);
+    std::string times;
+    if (by_block_rate) times = std::to_string(substeps) + " x ";
+    std::snprintf(line, sizeof line, "time step %.4g s = %s%.3g x %.4g s, set by %s %lld",
+                  time_step, times.c_str(), factor, governing_entity.critical,
+                  step_entity_name(governing_entity.kind),
                   static_cast<long long>(governing_entity.entity));
     out += line;
     if (governing_entity.body >= 0) {
@@ -158,6 +174,18 @@ struct time_step_report {
     out += " (";
     out += step_class_name(governing);
     out += ")\n";
+    if (substeps > 1) {
+      std::snprintf(line, sizeof line,
+                    "  multi-rate: block nodes take %d substeps of %.4g s (block rate %.4g s, "
+                    "particle rate %.4g s)\n",
+                    substeps, node_step, block_rate_step, particle_rate_step);
+      out += line;
+    } else if (std::isfinite(block_rate_step) && std::isfinite(particle_rate_step) &&
+               block_rate_step > 0.0 && particle_rate_step > 0.0) {
+      std::snprintf(line, sizeof line, "  one rate (block rate %.4g s, particle rate %.4g s)\n",
+                    block_rate_step, particle_rate_step);
+      out += line;
+    }
     for (int c = 0; c < step_class_count; ++c) {
       const step_limit& l = classes[static_cast<std::size_t>(c)];
       std::snprintf(line, sizeof line, "  %-24s ", step_class_name(static_cast<step_class>(c)));

@@ -154,54 +154,29 @@ class energy_budget {
     r.step = m.step_count;
     double preload_total = 0.0;
     for (const auto& rec : m.replacements) preload_total += rec.preload_energy;
+    // The block nodes' part of a multi-rate step was booked at its substeps (node_substep); their
+    // last substep is the step of their half-step velocities.
+    const bool substepped = node_calls_ > 0;
+    if (!substepped && m.last_step_substeps() > 1 && started_)
+      fail("energy_budget: the last step took ", m.last_step_substeps(),
+           " block-node substeps that the budget did not see; pass it to model::run_until or "
+           "model::step_with so that it is called at each substep");
+    const double node_dt =
+        substepped || (!started_ && m.last_step_substeps() > 1) ? m.node_step() : dt;
     // The nodal velocities v^{n+½} of the step. A node that the step's replacements left without
     // a live element was clamped afterwards (mass and velocity zero): its velocity in the step is
     // (x^{n+1} − x^n)/Δt.
     end_v_ = n.v;
     if (started_)
       for (index i = 0; i < n.size(); ++i)
-        if (n.fixed[i] != fixed_[i]) end_v_[i] = (n.x[i] - x_[i]) / dt;
+        if (n.fixed[i] != fixed_[i]) end_v_[i] = (n.x[i] - x_[i]) / node_dt;
     if (started_) {
       // Work over the step just taken, with F^n, ½(v^{n−½} + v^{n+½}) and the kick interval
       // ½(Δt_old + Δt) of the variable-step leap-frog (for which ΔK = F·v̄ of the interval
       // exactly), and with the elements, nodal masses, supports and particles that took part in
       // it (before its replacements).
       const double kick = 0.5 * (dt_ + dt);
-      std::vector<vec<D>> internal(static_cast<std::size_t>(n.size()), vec<D>::Zero());
-      std::vector<vec<D>> viscous(static_cast<std::size_t>(n.size()), vec<D>::Zero());
-      for (index e = 0; e < el.size(); ++e) {
-        if (!alive_[e]) continue;
-        typename E::coordinates x;
-        std::array<vec<D>, E::nodes> v;
-        for (int k = 0; k < E::nodes; ++k) {
-          x[k] = x_[el.nodes[e][k]];
-          v[k] = v_[el.nodes[e][k]];
-        }
-        const auto g = E::shape_gradients(x);
-        const double volume = E::signed_measure(x);
-        const auto f = internal_forces<E>(g, volume, el.stress[e]);
-        for (int k = 0; k < E::nodes; ++k) internal[el.nodes[e][k]] += f.col(k);
-        // The element viscosity acted with v^{n−½}, as in the step.
-        const voigt sv = m.blocks.viscous_stress_of(e, x, v, dt_);
-        if (sv.isZero(0.0)) continue;
-        const auto fv = internal_forces<E>(g, volume, sv);
-        for (int k = 0; k < E::nodes; ++k) viscous[el.nodes[e][k]] += fv.col(k);
-      }
-      for (index i = 0; i < n.size(); ++i) {
-        const vec<D> vm = 0.5 * (v_[i] + end_v_[i]) * kick;
-        const vec<D> fg = mass_[i] * g;
-        const vec<D> fc = n.f[i] - internal[i] - viscous[i] - fg;
-        for (int k = 0; k < D; ++k) {
-          r.work_internal += internal[i][k] * vm[k];
-          r.work_viscous += viscous[i][k] * vm[k];
-          r.work_contacts += fc[k] * vm[k];
-          if (fixed_[i] & (1u << k)) {
-            r.work_supports -= n.f[i][k] * vm[k];
-          } else if (mass_[i] > 0.0) {
-            r.work_damping += (m.blocks.damping.damp(n.f[i][k], v_[i][k]) - n.f[i][k]) * vm[k];
-          }
-        }
-      }
+      if (!substepped) add_node_work(m, r, dt_, dt, end_v_);
       for (index i = 0; i < static_cast<index>(pv_.size()); ++i) {
         const vec<D> vm = 0.5 * (pv_[i] + p.v[i]) * kick;
         const angular<D> wm = 0.5 * (pw_[i] + p.w[i]) * kick;
@@ -227,7 +202,8 @@ class energy_budget {
       // −¼ Σ m g·(v^{n+½} − v^{n−½}) (Δt − Δt_old), energy that no force delivered.
       if (dt != dt_) {
         double gv = 0.0;
-        for (index i = 0; i < n.size(); ++i) gv += mass_[i] * g.dot(end_v_[i] - v_[i]);
+        if (!substepped)
+          for (index i = 0; i < n.size(); ++i) gv += mass_[i] * g.dot(end_v_[i] - v_[i]);
         for (index i = 0; i < static_cast<index>(pv_.size()); ++i)
           if (!p.fixed[i]) gv += p.m[i] * g.dot(p.v[i] - pv_[i]);
         r.step_change -= 0.25 * gv * (dt - dt_);
@@ -236,11 +212,11 @@ class energy_budget {
       preload0_ = preload_total;
     }
     // State terms at the end of the step, after its replacements.
-    const terms now = state_terms<E>(m, n.m, n.v, el.alive, p.size(), dt);
+    const terms now = state_terms<E>(m, n.m, n.v, el.alive, p.size(), dt, node_dt);
     if (started_ && static_cast<index>(m.replacements.size()) > replacements_) {
       // The same terms as they were before the replacements of this step.
       const terms before =
-          state_terms<E>(m, mass_, end_v_, alive_, static_cast<index>(pv_.size()), dt);
+          state_terms<E>(m, mass_, end_v_, alive_, static_cast<index>(pv_.size()), dt, node_dt);
       r.replaced_strain += before.strain - now.strain;
       r.replacement += now.total() - before.total();
       r.replacement_kinetic += now.kinetic_translation + now.kinetic_rotation -
@@ -280,9 +256,80 @@ class energy_budget {
     pw_ = p.w;
     replacements_ = static_cast<index>(m.replacements.size());
     dt_ = dt;
+    node_dt_ = node_dt;
+    node_calls_ = 0;
+  }
+
+  /// The block nodes' work over one substep h of a multi-rate step (model::step_with calls it
+  /// after each), booked as operator() books a single-rate step: with F at the substep's start,
+  /// ½(v^{k−½} + v^{k+½}) and the kick interval ½(h_old + h).
+  template <class M>
+  void node_substep(const M& m) {
+    if (!started_) return;
+    const auto& n = m.blocks.nodes;
+    const double h = m.node_step();
+    add_node_work(m, row_, node_dt_, h, n.v);
+    if (h != node_dt_) {
+      // The nodes' share of the midpoint potential's shift at a change of step (operator()).
+      const vec<D> g = m.gravity();
+      double gv = 0.0;
+      for (index i = 0; i < n.size(); ++i) gv += mass_[i] * g.dot(n.v[i] - v_[i]);
+      row_.step_change -= 0.25 * gv * (h - node_dt_);
+    }
+    x_ = n.x;
+    v_ = n.v;
+    node_dt_ = h;
+    ++node_calls_;
   }
 
  private:
+  /// The work of the block nodes' forces over one step of theirs (Δt_old → Δt), from the
+  /// positions, velocities and masses of the previous call to the velocities `end_v`.
+  template <class M>
+  void add_node_work(const M& m, energy_row& r, double dt_old, double dt,
+                     const std::vector<vec<D>>& end_v) const {
+    using E = typename M::element_type;
+    const auto& n = m.blocks.nodes;
+    const auto& el = m.blocks.elements;
+    const vec<D> g = m.gravity();
+    const double kick = 0.5 * (dt_old + dt);
+    std::vector<vec<D>> internal(static_cast<std::size_t>(n.size()), vec<D>::Zero());
+    std::vector<vec<D>> viscous(static_cast<std::size_t>(n.size()), vec<D>::Zero());
+    for (index e = 0; e < el.size(); ++e) {
+      if (!alive_[e]) continue;
+      typename E::coordinates x;
+      std::array<vec<D>, E::nodes> v;
+      for (int k = 0; k < E::nodes; ++k) {
+        x[k] = x_[el.nodes[e][k]];
+        v[k] = v_[el.nodes[e][k]];
+      }
+      const auto grad = E::shape_gradients(x);
+      const double volume = E::signed_measure(x);
+      const auto f = internal_forces<E>(grad, volume, el.stress[e]);
+      for (int k = 0; k < E::nodes; ++k) internal[el.nodes[e][k]] += f.col(k);
+      // The element viscosity acted with v^{n−½}, as in the step.
+      const voigt sv = m.blocks.viscous_stress_of(e, x, v, dt_old);
+      if (sv.isZero(0.0)) continue;
+      const auto fv = internal_forces<E>(grad, volume, sv);
+      for (int k = 0; k < E::nodes; ++k) viscous[el.nodes[e][k]] += fv.col(k);
+    }
+    for (index i = 0; i < n.size(); ++i) {
+      const vec<D> vm = 0.5 * (v_[i] + end_v[i]) * kick;
+      const vec<D> fg = mass_[i] * g;
+      const vec<D> fc = n.f[i] - internal[i] - viscous[i] - fg;
+      for (int k = 0; k < D; ++k) {
+        r.work_internal += internal[i][k] * vm[k];
+        r.work_viscous += viscous[i][k] * vm[k];
+        r.work_contacts += fc[k] * vm[k];
+        if (fixed_[i] & (1u << k)) {
+          r.work_supports -= n.f[i][k] * vm[k];
+        } else if (mass_[i] > 0.0) {
+          r.work_damping += (m.blocks.damping.damp(n.f[i][k], v_[i][k]) - n.f[i][k]) * vm[k];
+        }
+      }
+    }
+  }
+
   struct terms {
     double kinetic_translation = 0.0, kinetic_rotation = 0.0, strain = 0.0, potential = 0.0;
     double total() const { return kinetic_translation + kinetic_rotation + strain + potential; }
@@ -293,7 +340,7 @@ class energy_budget {
   template <class E, class M, class Alive>
   static terms state_terms(const M& m, const std::vector<double>& mass,
                            const std::vector<vec<D>>& velocity, const Alive& alive,
-                           index particle_count, double dt) {
+                           index particle_count, double dt, double node_dt) {
     const auto& n = m.blocks.nodes;
     const auto& p = m.particles;
     const auto& el = m.blocks.elements;
@@ -301,7 +348,7 @@ class energy_budget {
     terms s;
     for (index i = 0; i < n.size(); ++i) {
       s.kinetic_translation += 0.5 * mass[i] * velocity[i].squaredNorm();
-      s.potential -= mass[i] * g.dot(n.x[i] - 0.5 * dt * velocity[i]);
+      s.potential -= mass[i] * g.dot(n.x[i] - 0.5 * node_dt * velocity[i]);
     }
     for (index i = 0; i < particle_count; ++i) {
       s.kinetic_translation += 0.5 * p.m[i] * p.v[i].squaredNorm();
@@ -316,7 +363,7 @@ class energy_budget {
       for (int k = 0; k < E::nodes; ++k) v[k] = velocity[el.nodes[e][k]];
       s.strain += midstep_strain_energy<E>(
           x, v, el.stress[e],
-          elastic_moduli_of<typename M::block_law_type>(m.blocks.material_of(e).law), dt);
+          elastic_moduli_of<typename M::block_law_type>(m.blocks.material_of(e).law), node_dt);
     }
     return s;
   }
@@ -325,6 +372,8 @@ class energy_budget {
   long long calls_ = 0;
   bool started_ = false;
   double scale_ = 0.0, preload0_ = 0.0, dt_ = 0.0;
+  double node_dt_ = 0.0;  // the block nodes' last step (Δt at one rate)
+  int node_calls_ = 0;    // node_substep calls since the last operator()
   energy_row row_{}, first_{};
   // Of the previous call: node positions, velocities, masses and support masks, live elements,
   // particle velocities (their count is the particles that existed), replacement records.

@@ -136,7 +136,16 @@ struct model_settings {
   bool bond_new_contacts = true;  ///< first contacts of generated particles are bonded
   inherited_strength bond_strength = inherited_strength::contact_table;  ///< of those bonds
   int retime_interval = 100;  ///< steps between re-estimates of the stable step
+  /// Multi-rate stepping (docs/conventions.md "Multi-rate stepping"): the block nodes (element
+  /// forces, gravity, block–block contacts) take this many substeps per step of the particles,
+  /// the particle–block forces on the nodes held over the step. 1: one rate for everything
+  /// (the default). 0: chosen at every estimate of the step from the two rates' limits, where
+  /// the estimated work per simulated second falls (time_step_report::substeps).
+  int node_substeps = 1;
 };
+
+/// The most block-node substeps per particle step that node_substeps = 0 chooses.
+inline constexpr int max_node_substeps = 64;
 
 /// What one replacement did (for monitors and tests).
 struct replacement_record {
@@ -309,6 +318,34 @@ class model {
     }
     const double by_elements = settings.element_safety * r.elements.critical;
     const double by_springs = settings.contact_safety * r.springs.critical;
+    // The two rates of a multi-rate step: the block nodes' own forces (elements, block–block
+    // springs), and the particles with every spring that touches one (on the nodes too: the
+    // particle–block forces act at the particles' rate).
+    step_limit particle_rate = on_particles.combined(no_body);
+    particle_rate.take_min(on_nodes.of(step_class::particle_block_contacts, node_body));
+    r.block_rate_step =
+        std::min(by_elements, settings.contact_safety *
+                                  on_nodes.of(step_class::block_springs, node_body).critical);
+    r.particle_rate_step = settings.contact_safety * particle_rate.critical;
+    r.substeps = substeps_for(r, by_elements, by_springs);
+    if (r.substeps > 1) {
+      // The particles' step, at most `substeps` block steps; the nodes take Δt / n.
+      r.time_step = std::min(r.particle_rate_step, r.substeps * r.block_rate_step);
+      r.node_step = r.time_step / r.substeps;
+      if (r.time_step == r.particle_rate_step) {
+        r.governing_entity = particle_rate;
+        r.governing = particle_rate.kind == step_entity::particle
+                          ? on_particles.dominant(static_cast<std::size_t>(particle_rate.entity))
+                          : step_class::particle_block_contacts;
+      } else if (r.block_rate_step == by_elements) {
+        r.governing = step_class::block_elements;
+        r.governing_entity = r.elements;
+      } else {
+        r.governing = step_class::block_springs;
+        r.governing_entity = on_nodes.of(step_class::block_springs, node_body);
+      }
+      return r;
+    }
     if (by_elements <= by_springs) {
       r.time_step = by_elements;
       r.governing = step_class::block_elements;
@@ -319,7 +356,36 @@ class model {
       const auto& bound = r.springs.kind == step_entity::particle ? on_particles : on_nodes;
       r.governing = bound.dominant(static_cast<std::size_t>(r.springs.entity));
     }
+    r.node_step = r.time_step;
     return r;
+  }
+
+  /// The block-node substeps per particle step for the rates of report r: the fixed
+  /// settings.node_substeps, or (0) the n = ⌈particle rate / block rate⌉ when it makes the
+  /// estimated work per simulated second, (particle work + n × block work) / Δt, smaller than at
+  /// one rate. The work of a step is counted as one unit per particle (with its pair contacts)
+  /// and one per unit of what a substep repeats: a live element, a block–block contact, and a
+  /// particle–block contact on a moving node (docs/conventions.md "Multi-rate stepping").
+  int substeps_for(const time_step_report& r, double by_elements, double by_springs) const {
+    const int n = settings.node_substeps;
+    require(n >= 0, "model: node_substeps must be >= 0, got ", n);
+    if (n != 0) return n;
+    if (!(r.block_rate_step > 0.0) || !std::isfinite(r.particle_rate_step) ||
+        !(r.particle_rate_step > r.block_rate_step))
+      return 1;
+    const double ratio = r.particle_rate_step / r.block_rate_step;
+    const int split = static_cast<int>(std::min<double>(std::ceil(ratio), max_node_substeps));
+    const double block_work =
+        static_cast<double>(std::count(blocks.elements.alive.begin(), blocks.elements.alive.end(),
+                                       std::uint8_t{1})) +
+        static_cast<double>(semi_springs_.contacts().size()) +
+        static_cast<double>(phase_.substepped_block_contacts(blocks.nodes));
+    const double particle_work = static_cast<double>(particles.size());
+    const double single = std::min(by_elements, by_springs);
+    const double multi = std::min(r.particle_rate_step, split * r.block_rate_step);
+    const double cost_single = (particle_work + block_work) / single;
+    const double cost_multi = (particle_work + split * block_work) / multi;
+    return cost_multi < cost_single ? split : 1;
   }
 
   /// The report of the last estimate of the stable step (use_stable_time_step(), every
@@ -362,14 +428,21 @@ class model {
   void step() { step_with(blocks.damping); }
 
   /// One step with another damping policy for nodes and particles (e.g. local damping while a
-  /// scene settles under gravity).
-  template <damping_policy Damp>
-  void step_with(const Damp& damp) {
+  /// scene settles under gravity). An observer with a member `node_substep(model)` is called after
+  /// every block-node substep of a multi-rate step (observe/energy_budget.hpp books the nodes'
+  /// work there); run_until passes its observers.
+  template <damping_policy Damp, class... Observers>
+  void step_with(const Damp& damp, Observers&... observers) {
     if (dt_ <= 0.0) use_stable_time_step();
     if (auto_step_ && settings.retime_interval > 0 && step_count > 0 &&
         step_count % settings.retime_interval == 0)
       estimate_time_step();
+    if (!auto_step_) substeps_ = std::max(settings.node_substeps, 1);
     detect();
+    if (substeps_ > 1) {
+      multi_rate_step(damp, observers...);
+      return;
+    }
     // 2. forces. The variable-step central difference: the increments of the motion that
     // brought x^n (element strains, contact springs) are v^{n−½} times the step that made it,
     // Δt_old; the first step takes Δt, as if the initial velocities had acted over one step.
@@ -380,6 +453,13 @@ class model {
     // The particle phase sets every particle's force to its weight and adds all particle
     // contacts, with the replacement screen on the fresh ones (start_unloaded).
     phase_.forces(scene(), gravity_, motion, damp, replacement_screen{this});
+    if (!window_.impulse.empty()) {
+      // Back from a multi-rate step: its last window's defect is given back (the nodes' share of
+      // the next window is already counted in this step's evaluation, a one-off O(Δt³) offset).
+      give_back_impulse_defect(0.5 * (last_step_ + dt_));
+      window_ = {};
+      next_window_ = {};
+    }
     semi_springs_.forces(block_scene_of(), phase_.table(), motion, damp);
     // 3. integrate: v^{n+½} = v^{n−½} + ½(Δt_old + Δt) a^n, x^{n+1} = x^n + Δt v^{n+½}; from rest
     // Δt_old = 0, a half kick, so s = at²/2 exactly.
@@ -387,12 +467,16 @@ class model {
     leapfrog_nodes(blocks.nodes, damp, dt_, kick);
     leapfrog_particles<D>(particles, dt_, damp, settings.lock_rotation, kick);
     last_step_ = dt_;
-    time += dt_;
-    blocks.time = time;
-    ++step_count;
-    // 4. replace
-    if (settings.replacement && replace_failed_elements() > 0 && auto_step_) estimate_time_step();
+    last_node_step_ = dt_;
+    last_substeps_ = 1;
+    finish_step();
   }
+
+  /// Block-node substeps of the step in use (1: a single rate) and the length of the last one.
+  int node_substeps() const { return substeps_; }
+  /// The block-node substeps that the last step took.
+  int last_step_substeps() const { return last_substeps_; }
+  double node_step() const { return last_node_step_ > 0.0 ? last_node_step_ : dt_; }
 
   /// Lets the scene settle into its contacts before the clock starts: `duration` seconds of
   /// steps with local damping α (docs/theory.md §2.2), then every free velocity is set to zero. The
@@ -418,6 +502,7 @@ class model {
       particles.w[i] = dimension<D>::zero_angular();
     }
     last_step_ = 0.0;
+    last_node_step_ = 0.0;
   }
 
   /// Steps until `t_end`; after every step each observer is called as `obs(*this)`.
@@ -425,7 +510,7 @@ class model {
   void run_until(double t_end, Observers&&... observers) {
     if (dt_ <= 0.0) use_stable_time_step();
     while (time < t_end - 0.5 * dt_) {
-      step();
+      step_with(blocks.damping, observers...);
       (observers(*this), ...);
     }
   }
@@ -823,6 +908,114 @@ class model {
     return snap;
   }
 
+  // ---- stepping ----
+
+  /// After the integration: the clock, and 4. replace.
+  void finish_step() {
+    time += dt_;
+    blocks.time = time;
+    ++step_count;
+    if (settings.replacement && replace_failed_elements() > 0 && auto_step_) estimate_time_step();
+  }
+
+  /// A multi-rate step (docs/conventions.md "Multi-rate stepping"), the subcycling of mixed
+  /// explicit integration (Belytschko, Yen & Mullen 1979): every force at x^n; the particles
+  /// advance by Δt; then the block nodes advance by n substeps h = Δt/n, each with its element
+  /// forces, gravity, block–block contacts, and the particle–block contacts advanced over h with
+  /// the particles moving at their new v^{n+½} (their positions interpolated linearly between x^n
+  /// and x^{n+1}). The stiff side thus sees a boundary that moves smoothly, not the impulses of
+  /// the soft one at the outer rate, which would ring its fast modes in resonance. The particles
+  /// feel the contact forces at the steps' instants, the nodes at every substep: the difference
+  /// of the two impulses of a step (a sum against an integral of one force history) is given to
+  /// the particles in their next kick, so that momentum is exchanged exactly, one step late.
+  template <damping_policy Damp, class... Observers>
+  void multi_rate_step(const Damp& damp, Observers&... observers) {
+    auto& nodes = blocks.nodes;
+    const double motion = last_step_ > 0.0 ? last_step_ : dt_;
+    const double h = dt_ / substeps_;
+    blocks.clear_forces();
+    // The particle–block springs were advanced to the last substep's start by that step's
+    // substeps: this evaluation adds the increment of the last substep only.
+    phase_.forces_at_rates(scene(), gravity_, motion, last_node_step_ > 0.0 ? last_node_step_ : h,
+                           damp, replacement_screen{this});
+    // The particles' kick interval [t_n − ½Δt_old, t_n + ½Δt], the window of their impulse; the
+    // first substep's forces (those just evaluated) act on the nodes over ½(h_old + h) inside it.
+    const double interval = 0.5 * (last_step_ + dt_);
+    const double window_end = 0.5 * dt_;
+    give_back_impulse_defect(interval);
+    phase_.add_block_impulses(particles, 0.5 * (last_node_step_ + h) - interval, window_.impulse,
+                              window_.spin);
+    leapfrog_particles<D>(particles, dt_, damp, settings.lock_rotation, interval / dt_);
+    last_step_ = dt_;
+    for (int k = 0; k < substeps_; ++k) {
+      if (k > 0) {
+        blocks.clear_forces();
+        phase_.block_substep(scene(), h, damp);
+        // Substep k kicks the nodes over [(k − ½)h, (k + ½)h] after t_n: the part before the
+        // window's end belongs to this step's window, the rest to the next one's.
+        const double inside = std::clamp(window_end - (k - 0.5) * h, 0.0, h);
+        if (inside > 0.0)
+          phase_.add_block_impulses(particles, inside, window_.impulse, window_.spin);
+        if (h - inside > 0.0)
+          phase_.add_block_impulses(particles, h - inside, next_window_.impulse, next_window_.spin);
+        semi_springs_.detect(block_scene_of(), phase_.table());
+        // A contact formed inside the step: the block rate is estimated again before the next.
+        if (semi_springs_.formed() > 0) retime_pending_ = true;
+      }
+      blocks.time = time + k * h;
+      const double node_motion = last_node_step_ > 0.0 ? last_node_step_ : h;
+      blocks.add_internal_forces(node_motion);
+      blocks.add_gravity();
+      semi_springs_.forces(block_scene_of(), phase_.table(), node_motion, damp);
+      leapfrog_nodes(nodes, damp, h, 0.5 * (last_node_step_ + h) / h);
+      last_node_step_ = h;
+      (call_node_substep(observers), ...);
+    }
+    last_substeps_ = substeps_;
+    finish_step();
+    if (retime_pending_ && auto_step_) estimate_time_step();
+    retime_pending_ = false;
+  }
+
+  /// The impulses of a multi-rate step's window, per particle (see impulse_window).
+  struct impulse_window {
+    std::vector<vec<D>> impulse;
+    std::vector<angular<D>> spin;
+    void resize(std::size_t n) {
+      impulse.resize(n, vec<D>::Zero());
+      spin.resize(n, dimension<D>::zero_angular());
+    }
+    void clear() {
+      std::fill(impulse.begin(), impulse.end(), vec<D>::Zero());
+      std::fill(spin.begin(), spin.end(), dimension<D>::zero_angular());
+    }
+  };
+
+  /// Momentum of the particle–block contacts in a multi-rate step. The particles take F(t_n)
+  /// over their window [t_n − ½Δt_old, t_n + ½Δt]; the nodes take the substeps' forces, which
+  /// differ by the block's fast motion. The nodes' impulses falling in the window, minus the
+  /// particles' own, are complete once the substeps pass the window's end: they are added to the
+  /// particles' forces in the next kick (over `interval`), so the two sides exchange the same
+  /// momentum. A window's defect is a quadrature error of the force history, third order in Δt
+  /// for a smooth force, so giving it one step late keeps the method's second order.
+  void give_back_impulse_defect(double interval) {
+    const auto n = static_cast<std::size_t>(particles.size());
+    window_.resize(n);
+    next_window_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (particles.fixed[static_cast<index>(i)]) continue;
+      particles.f[static_cast<index>(i)] += window_.impulse[i] / interval;
+      particles.torque[static_cast<index>(i)] += window_.spin[i] / interval;
+    }
+    std::swap(window_, next_window_);
+    next_window_.clear();
+  }
+
+  template <class Observer>
+  void call_node_substep(Observer& o) {
+    if constexpr (requires { o.node_substep(*this); }) o.node_substep(*this);
+  }
+
   // ---- forces ----
 
   /// The stable step, re-estimated, with its report kept.
@@ -832,6 +1025,7 @@ class model {
             "no stable time step: the model has no live element and no particle with contact "
             "parameters (add blocks or call set_contact)");
     dt_ = report_.time_step;
+    substeps_ = report_.substeps;
     ++estimates_;
   }
 
@@ -850,10 +1044,13 @@ class model {
     // A step up to 5 % over the bound is kept: still 0.21 of the limit at the default safety,
     // and a contact that moves the bound by a little does not change the step (a block sliding
     // over a finely meshed bed meets a new son facet every few hundred steps).
+    // In a multi-rate step the nodes' substep is what the springs bound.
     const double dt = settings.contact_safety * limit.critical;
-    if (!(dt_ > 1.05 * dt)) return;
-    dt_ = dt;
-    report_.time_step = dt;
+    if (!(dt_ / substeps_ > 1.05 * dt)) return;
+    dt_ = dt * substeps_;
+    report_.time_step = dt_;
+    report_.node_step = dt;
+    report_.block_rate_step = std::min(report_.block_rate_step, dt);
     report_.springs.take_min(limit);
     report_.governing = on_nodes.dominant(static_cast<std::size_t>(limit.entity));
     report_.governing_entity = limit;
@@ -877,6 +1074,16 @@ class model {
   /// v^{½} = v^0 + ½Δt a^0).
   double last_step_ = 0.0;
   bool auto_step_ = true;
+  /// Multi-rate stepping: the block-node substeps per step (of the step in use, of the last step
+  /// taken) and the last substep's length (Δt at one rate; 0 from rest).
+  int substeps_ = 1;
+  int last_substeps_ = 1;
+  double last_node_step_ = 0.0;
+  bool retime_pending_ = false;  // a block–block contact formed inside a multi-rate step
+  /// Per particle: the nodes' impulses of its particle–block contacts beyond its own, of the
+  /// window of the last multi-rate step (to give back) and of the next one
+  /// (give_back_impulse_defect).
+  impulse_window window_, next_window_;
   time_step_report report_;
   long long estimates_ = 0;
   bool topology_changed_ = true;

@@ -207,12 +207,63 @@ class particle_phase {
   template <class Damp, class Screen = no_contact_screen>
   void forces(particle_scene<D> s, const vec<D>& gravity, double dt, const Damp& damp,
               const Screen& screen = Screen{}) {
+    forces_at_rates(s, gravity, dt, dt, damp, screen);
+  }
+
+  /// forces() with the particle–block contacts' increments taken over `block_dt`, the block
+  /// nodes' last substep in a multi-rate step (the substeps before it advanced them with
+  /// block_substep); a contact on prescribed nodes only takes no substeps and advances over dt.
+  template <class Damp, class Screen = no_contact_screen>
+  void forces_at_rates(particle_scene<D> s, const vec<D>& gravity, double dt, double block_dt,
+                       const Damp& damp, const Screen& screen = Screen{}) {
     if (skin.needs_rebuild(s.particles.x, s.nodes.x)) rebuild(s);
     detect_blocks(s);
     pair_forces(s, gravity, dt, damp, screen);
-    block_forces(s, dt, damp, screen);
+    evaluate_block_contacts(s, block_dt, dt, damp, screen);
+    apply_block_forces(s, true);
     detected_ = true;
     ++version_;
+  }
+
+  /// A block-node substep h of a multi-rate step (solve/model.hpp): the particle–block contacts
+  /// of the last detection advance by the increments of h (the particles move with their
+  /// v^{n+½}, the nodes with their substep velocities), and their reactions are added to the
+  /// block nodes only; the particles keep the forces of the step's start. Geometry (normal,
+  /// contact point) is that of the detection, as between two detections at one rate.
+  template <class Damp>
+  void block_substep(particle_scene<D> s, double h, const Damp& damp) {
+    evaluate_block_contacts(s, h, h, damp, no_contact_screen{}, true);
+    apply_block_forces(s, false);
+    ++version_;
+  }
+
+  /// How many particle–block contacts of the last detection touch a node that is not prescribed
+  /// (the ones a multi-rate step advances at every block substep).
+  std::size_t substepped_block_contacts(const node_store<D>& nodes) const {
+    std::size_t count = 0;
+    for (const active_contact<D>& c : block_contacts_) {
+      bool prescribed = true;
+      for (int j = 0; j < c.node_count && prescribed; ++j)
+        prescribed = nodes.fully_fixed(c.nodes[j]);
+      count += prescribed ? 0 : 1;
+    }
+    return count;
+  }
+
+  /// Adds `weight` × the force and torque that each particle–block contact of the last evaluation
+  /// puts on its particle to that particle's entries of `impulse` and `angular_impulse` (the
+  /// momentum bookkeeping of a multi-rate step, solve/model.hpp).
+  void add_block_impulses(const particle_store<D>& ps, double weight, std::vector<vec<D>>& impulse,
+                          std::vector<angular<D>>& angular_impulse) const {
+    for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
+      if (block_prescribed_[i]) continue;  // no substeps: both sides at the particles' rate
+      const active_contact<D>& c = block_contacts_[i];
+      const contact_force<D>& f = block_force_[i];
+      const auto p = static_cast<std::size_t>(c.key.a);
+      impulse[p] += weight * f.force;
+      angular_impulse[p] += weight * dimension<D>::torque(c.point - ps.x[c.key.a], f.force);
+      if (c.facet != no_index) angular_impulse[p] += weight * f.torque;
+    }
   }
 
   /// Adds to `bound` the springs of the current contacts and, for every free particle, those of
@@ -773,42 +824,65 @@ class particle_phase {
     r_step_.assign(s.particles.r.begin(), s.particles.r.end());
   }
 
-  /// Particle–block contacts: kinematics and law for every contact (threads), then their forces
-  /// and torques added after the pairs, and the reactions on the block nodes (one pass in
-  /// contact order, so every sum has a fixed order).
+  /// Particle–block contacts: kinematics and law for every contact over `dt` (threads); their
+  /// forces and torques are added after the pairs by apply_block_forces, and the reactions on the
+  /// block nodes (one pass in contact order, so every sum has a fixed order).
   template <class Damp, class Screen>
-  void block_forces(particle_scene<D> s, double dt, const Damp& damp, const Screen& screen) {
+  void evaluate_block_contacts(particle_scene<D> s, double block_dt, double dt, const Damp& damp,
+                               const Screen& screen, bool substep = false) {
     const auto nc = static_cast<std::ptrdiff_t>(block_contacts_.size());
     block_force_.resize(block_contacts_.size());
+    if (!substep) {
+      block_prescribed_.resize(block_contacts_.size());
+      for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
+        const active_contact<D>& c = block_contacts_[i];
+        bool all = true;
+        for (int j = 0; j < c.node_count && all; ++j) all = s.nodes.fully_fixed(c.nodes[j]);
+        block_prescribed_[i] = all ? 1 : 0;
+      }
+    }
     BPCM_PARALLEL_FOR(nc)
     for (std::ptrdiff_t i = 0; i < nc; ++i) {
+      // A contact on prescribed nodes only has no substeps: its nodes' motion is given, so it
+      // advances at the particles' rate and keeps its force over the substeps.
+      const bool prescribed = block_prescribed_[static_cast<std::size_t>(i)] != 0;
+      if (substep && prescribed) continue;
+      const double dt_i = prescribed ? dt : block_dt;
       const active_contact<D>& c = block_contacts_[static_cast<std::size_t>(i)];
       state& st = block_history_.state(static_cast<index>(i));
       if constexpr (Screen::active) screen.block(c.key.a, c.facet, c.overlap, st);
       const params& p = params_of(s, c);
-      contact_kinematics<D> k = kinematics(s, c, dt);
+      contact_kinematics<D> k = kinematics(s, c, dt_i);
       // Rolling resistance: the particle's spin against the rigid rotation of the facet.
       if constexpr (contact_law_traits<Law, D>::rolls)
         if (Law::rolls(p) && c.facet != no_index) {
           const auto& nodes = s.facets[static_cast<std::size_t>(c.facet)].nodes;
           k.rotation =
               (s.particles.w[c.key.a] - facet_rotation<D>(s.nodes, nodes).spin(s.nodes, nodes)) *
-              dt;
+              dt_i;
         }
       if constexpr (contact_damping_policy<Damp>)
         k.normal_dashpot =
-            damp.normal_dashpot(Law::template stiffness<D>(p, k).normal, k.reduced_mass, dt);
+            damp.normal_dashpot(Law::template stiffness<D>(p, k).normal, k.reduced_mass, dt_i);
       block_force_[static_cast<std::size_t>(i)] = Law::template force<D>(p, st, k);
     }
+  }
+
+  /// Adds the forces of the evaluated particle–block contacts: to the particles (when
+  /// `on_particles`) and their reactions on the block nodes, in contact order.
+  void apply_block_forces(particle_scene<D> s, bool on_particles) {
     particle_store<D>& ps = s.particles;
     for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
       const active_contact<D>& c = block_contacts_[i];
       const contact_force<D>& f = block_force_[i];
-      apply_particle_block_force<D>(ps, c.key.a, s.nodes, c.nodes, c.weights, c.node_count, c.point,
-                                    f.force);
+      if (on_particles)
+        apply_particle_block_force<D>(ps, c.key.a, s.nodes, c.nodes, c.weights, c.node_count,
+                                      c.point, f.force);
+      else
+        for (int j = 0; j < c.node_count; ++j) s.nodes.f[c.nodes[j]] -= c.weights[j] * f.force;
       // The law's couple on the particle, its reaction on the facet (no net force).
       if (f.torque != dimension<D>::zero_angular() && c.facet != no_index) {
-        ps.torque[c.key.a] += f.torque;
+        if (on_particles) ps.torque[c.key.a] += f.torque;
         const auto& nodes = s.facets[static_cast<std::size_t>(c.facet)].nodes;
         const angular<D> reaction = -f.torque;
         facet_rotation<D>(s.nodes, nodes).apply(s.nodes, nodes, reaction);
@@ -913,6 +987,7 @@ class particle_phase {
   pair_contact_list<D, state> pairs_, spare_;
   std::vector<active_contact<D>> block_contacts_;
   std::vector<contact_force<D>> block_force_;
+  std::vector<char> block_prescribed_;  // per particle–block contact: on prescribed nodes only
   std::vector<contact_key> block_keys_;
   contact_history<state> block_history_;
   contact_history<state> waiting_;  // bonds and restored pair states, until the next rebuild
