@@ -35,9 +35,9 @@ inline void adopt_checkpoint_scene(options& o, const std::string& program) {
 }
 
 /// Parses `[--scale small|paper] [--time S] [--out DIR] [--frames N] [--threads N]
-/// [--no-plots] [--checkpoint-every S] [--restart FILE]`, if `with_dim` `[--dim 2|3]`, and if
-/// `with_clusters` `[--min-radius-ratio R]`; with --restart the scene options come from the
-/// checkpoint (adopt_checkpoint_scene).
+/// [--no-plots] [--node-substeps N] [--checkpoint-every S] [--restart FILE]`, if `with_dim`
+/// `[--dim 2|3]`, and if `with_clusters` `[--min-radius-ratio R]`; with --restart the scene
+/// options come from the checkpoint (adopt_checkpoint_scene).
 inline options parse(const std::string& program, int argc, char** argv, bool with_dim,
                      bool with_clusters = false) {
   options o;
@@ -46,7 +46,8 @@ inline options parse(const std::string& program, int argc, char** argv, bool wit
                                         " [--scale small|paper] [--time SECONDS] [--out DIR]"
                                         " [--frames N] [--threads N] [--no-plots]" +
                                         (with_dim ? " [--dim 2|3]" : "") +
-                                        (with_clusters ? " [--min-radius-ratio R]" : ""));
+                                        (with_clusters ? " [--min-radius-ratio R]" : "") +
+                                        " [--node-substeps N]");
   c.option("--scale", [&](const std::string& v) {
     o.scale = c.choice("--scale", v, {"small", "paper"});
     o.scale_given = true;
@@ -72,6 +73,10 @@ inline options parse(const std::string& program, int argc, char** argv, bool wit
                     ": --min-radius-ratio must lie in [0, 1), got ", v);
       o.min_radius_ratio_given = true;
     });
+  c.option("--node-substeps", [&](const std::string& v) {
+    o.node_substeps = static_cast<int>(c.integer("--node-substeps", v, 0, bpcm::max_node_substeps));
+    o.node_substeps_given = true;
+  });
   o.restart.add_to(c);
   c.parse(argc, argv);
   if (o.restart.restarting()) adopt_checkpoint_scene(o, program);

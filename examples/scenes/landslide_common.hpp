@@ -66,6 +66,10 @@ struct options {
   double min_radius_ratio = 0.0;
   bool scale_given = false, dim_given = false;  ///< set on the command line (not defaults)
   bool min_radius_ratio_given = false;
+  /// Block-node substeps per particle step (model_settings::node_substeps): 0 chooses them from
+  /// the two rates' limits where that pays, 1 is one rate for everything.
+  int node_substeps = 0;
+  bool node_substeps_given = false;
 };
 
 /// A structured mesh of the convex quadrilateral c0 c1 c2 c3 (counter-clockwise), nx × ny
@@ -140,17 +144,19 @@ struct monitor_point {
 /// monitors and the bond count continue those of the run that wrote it. Returns the mass
 /// before and after.
 /// An observer that prints the time-step report (model::last_step_report) when another class of
-/// entity comes to set the step than the one that set it before.
+/// entity comes to set the step than the one that set it before, or the multi-rate split changes.
 struct step_class_watch {
   bpcm::step_class last;
+  int last_substeps = 1;
   long long seen = -1;
   template <class Model>
   void operator()(const Model& m) {
     if (m.step_estimates() == seen) return;
     seen = m.step_estimates();
     const bpcm::time_step_report& r = m.last_step_report();
-    if (r.governing == last) return;
+    if (r.governing == last && r.substeps == last_substeps) return;
     last = r.governing;
+    last_substeps = r.substeps;
     std::printf("t=%.6g s: %s", m.time, r.to_string().c_str());
   }
 };
@@ -159,6 +165,16 @@ template <class Model>
 std::pair<double, double> run(Model& m, const std::string& name, const options& o, double t_end,
                               double monitor_interval, const std::vector<monitor_point>& points,
                               const std::optional<bpcm::checkpoint_extras>& resumed) {
+  // The multi-rate split (docs/conventions.md "Multi-rate stepping"): chosen here, after the
+  // settling, and kept by a checkpoint with the other settings.
+  if (resumed) {
+    bpcm::require(!o.node_substeps_given || m.settings.node_substeps == o.node_substeps, name,
+                  ": --restart continues --node-substeps ", m.settings.node_substeps, ", not ",
+                  o.node_substeps, " (leave it out, or start a new run)");
+  } else {
+    m.settings.node_substeps = o.node_substeps;
+    m.use_stable_time_step();
+  }
   fs::create_directories(o.out);
   bpcm::model_frames frames(o.out, name);
   bpcm::bond_tracker bonds;
@@ -209,7 +225,7 @@ std::pair<double, double> run(Model& m, const std::string& name, const options& 
   // The time-step report at the start, and again whenever another class sets the step.
   const bpcm::time_step_report start = m.step_report();
   std::printf("%s", start.to_string().c_str());
-  step_class_watch watch{start.governing};
+  step_class_watch watch{start.governing, start.substeps};
   // The checkpoint observer comes last: it saves the cursors of this step's outputs.
   const long long steps0 = m.step_count, broad0 = m.particle_broad_phase_runs();
   const double time0 = m.time;
