@@ -147,16 +147,7 @@ struct brittle_mohr_coulomb {
   /// `block`: the particle's moduli enter Eq. 27 (the spring spans the particle radius R; the
   /// block's own compliance is in its finite elements), the weaker strengths apply.
   static params particle_block(const contact_material& particle, const contact_material& block) {
-    particle.validate("particle material");
-    block.validate("block material");
-    params p = from(particle);
-    p.tan_phi =
-        std::tan(std::min(particle.friction_deg, block.friction_deg) * std::numbers::pi / 180.0);
-    p.tensile = std::min(particle.tensile, block.tensile);
-    p.cohesion = std::min(particle.cohesion, block.cohesion);
-    p.zeta = restitution_damping_ratio(pair_restitution(particle.restitution, block.restitution));
-    p.zeta_t = restitution_damping_ratio(
-        pair_restitution(particle.tangential_restitution, block.tangential_restitution));
+    params p = weaker_pair(particle, "particle material", block, "block material");
     p.rolling = particle.rolling_friction;
     return p;
   }
@@ -164,17 +155,9 @@ struct brittle_mohr_coulomb {
   /// Particle–particle contact between materials `a` and `b`: the two halves in series
   /// (series_modulus), the weaker strengths.
   static params particle_particle(const contact_material& a, const contact_material& b) {
-    a.validate("particle material");
-    b.validate("particle material");
-    params p = from(a);
+    params p = weaker_pair(a, "particle material", b, "particle material");
     p.young = series_modulus(a.young, b.young);
     p.shear = series_modulus(a.shear_modulus(), b.shear_modulus());
-    p.tan_phi = std::tan(std::min(a.friction_deg, b.friction_deg) * std::numbers::pi / 180.0);
-    p.tensile = std::min(a.tensile, b.tensile);
-    p.cohesion = std::min(a.cohesion, b.cohesion);
-    p.zeta = restitution_damping_ratio(pair_restitution(a.restitution, b.restitution));
-    p.zeta_t = restitution_damping_ratio(
-        pair_restitution(a.tangential_restitution, b.tangential_restitution));
     p.rolling = 0.5 * (a.rolling_friction + b.rolling_friction);
     return p;
   }
@@ -320,6 +303,23 @@ struct brittle_mohr_coulomb {
   }
 
  private:
+  /// What particle–block and particle–particle contacts share: both materials checked, the
+  /// parameters of `a`, with the smaller friction angle and strengths of the two and the damping
+  /// ratios of the pair's restitution (pair_restitution).
+  static params weaker_pair(const contact_material& a, const char* a_role,
+                            const contact_material& b, const char* b_role) {
+    a.validate(a_role);
+    b.validate(b_role);
+    params p = from(a);
+    p.tan_phi = std::tan(std::min(a.friction_deg, b.friction_deg) * std::numbers::pi / 180.0);
+    p.tensile = std::min(a.tensile, b.tensile);
+    p.cohesion = std::min(a.cohesion, b.cohesion);
+    p.zeta = restitution_damping_ratio(pair_restitution(a.restitution, b.restitution));
+    p.zeta_t = restitution_damping_ratio(
+        pair_restitution(a.tangential_restitution, b.tangential_restitution));
+    return p;
+  }
+
   /// Advances the rolling couple M_r of s over the step (see the file comment) and returns it.
   template <int D>
   static angular<D> rolling_couple(const params& p, state<D>& s, const contact_kinematics<D>& k,
