@@ -6,9 +6,12 @@
 #include <bpcm/mesh/structured.hpp>
 #include <bpcm/observe/checkpoint_every.hpp>
 #include <bpcm/solve/model.hpp>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
+#include <span>
 
 using namespace bpcm;
 
@@ -208,6 +211,22 @@ TEST_CASE(
                             std::to_string(checkpoint_version + 1) + ", this build reads version " +
                             std::to_string(checkpoint_version);
   CHECK_THROWS_WITH(restore(bytes), newer.c_str());
+  // A file of the previous format (9: the fields written one by one, in another order) is
+  // refused by its version before anything of its payload is read.
+  bytes = good;
+  const std::uint32_t previous = 9;
+  std::memcpy(bytes.data() + 8, &previous, sizeof previous);
+  CHECK_THROWS_WITH(restore(bytes),
+                    "bpcm: ck.bpcm: byte 8: checkpoint format version 9, this build reads "
+                    "version 10");
+  {
+    const auto old_file = scratch("version9.bpcm");
+    std::ofstream(old_file, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), static_cast<long>(bytes.size()));
+    CHECK_THROWS_WITH(
+        read_checkpoint_extras(old_file),
+        doctest::Contains("checkpoint format version 9, this build reads version 10"));
+  }
   bytes = good;
   bytes[12] = 3;
   CHECK_THROWS_WITH(restore(bytes),
@@ -225,6 +244,21 @@ TEST_CASE(
   bytes = good;
   bytes.push_back(0);
   CHECK_THROWS_WITH(restore(bytes), doctest::Contains("1 bytes after the end of the checkpoint"));
+  // A payload that passes the checksum but does not hold together names the byte where the
+  // field it is about starts: here a NaN node position, after the extras count (8 bytes) and
+  // the bodies (a count and one body).
+  {
+    bytes = good;
+    const std::size_t nodes_at = 32 + 8 + 8 + sizeof(block_body<mohr_coulomb_softening>);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    std::memcpy(bytes.data() + nodes_at + 8, &nan, sizeof nan);
+    const std::uint64_t sum =
+        detail::fnv1a(std::span<const unsigned char>(bytes.data(), 32 + payload));
+    std::memcpy(bytes.data() + 32 + payload, &sum, sizeof sum);
+    const std::string message = "bpcm: ck.bpcm: byte " + std::to_string(nodes_at) +
+                                ": block node 0 has a non-finite position, velocity or mass";
+    CHECK_THROWS_WITH(restore(bytes), message.c_str());
+  }
   // The failed restores left the last good state in place.
   CHECK(target.step_count == 20);
   // A file that does not exist.

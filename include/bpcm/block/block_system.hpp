@@ -96,6 +96,11 @@ class block_system {
     return b;
   }
 
+  /// After the stores were read back whole (a checkpoint, io/checkpoint.hpp, which checks them
+  /// against add_body first): rebuilds what the system derives from them, the node–element
+  /// incidence.
+  void restored() { build_incidence(); }
+
   const block_material<L>& material_of(index e) const { return bodies[elements.body[e]].material; }
   typename E::coordinates coordinates(index e) const {
     typename E::coordinates x;

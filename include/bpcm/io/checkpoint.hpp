@@ -15,19 +15,26 @@
 ///         12     4  dimension D
 ///         16     8  layout fingerprint of the Config's stored types
 ///         24     8  payload size n
-///         32     n  payload: the run's extras, then the model's fields (checkpoint_access)
+///         32     n  payload: the run's extras, then the model's fields
 ///     32 + n     8  FNV-1a 64 checksum of bytes [0, 32 + n)
 ///
-/// The payload starts with the run's extras (checkpoint_extras): named byte records that the
-/// observers of a run need to continue their outputs (frame times, lengths of the CSV histories,
-/// bonds seen intact) and what a program needs to rebuild the scene the model lives in; the model
-/// itself does not read them. They come first so that read_checkpoint_extras() can read them
-/// without a model, before a program builds its scene.
+/// The payload is the fields of checkpoint_access::payload_fields in their order. Each
+/// component (nodes, elements, bodies, particles, the model's own members) lists its fields once,
+/// in one function that both the writer and the reader visit, so a member added to a component
+/// is one line there. How a field is stored follows from its type (io/checkpoint_archive.hpp).
+///
+/// The extras (checkpoint_extras) come first: named byte records that the observers of a run
+/// need to continue their outputs (frame times, lengths of the CSV histories, bonds seen intact)
+/// and what a program needs to rebuild the scene the model lives in; the model itself does not
+/// read them. They lead so that read_checkpoint_extras() can read them without a model, before a
+/// program builds its scene.
 ///
 /// A file that is too short, has another magic, version, dimension or configuration, a checksum
 /// that does not match, or an inconsistent payload is rejected with a bpcm::error that names the
-/// file and the byte offset. Files are written to `<name>.tmp` and renamed over `<name>`, so a
-/// crash in the middle of a write leaves the previous checkpoint intact.
+/// file and the byte offset (for a payload check, where the field it is about starts). The model
+/// is read into a fresh one and moved in only once every check passed. Files are written to
+/// `<name>.tmp` and renamed over `<name>`, so a crash in the middle of a write leaves the
+/// previous checkpoint intact.
 ///
 /// This is the file format; the observer that writes a checkpoint at a fixed interval during a
 /// run is `checkpoint_every` (observe/checkpoint_every.hpp).
@@ -40,9 +47,7 @@
 #include <fstream>
 #include <iterator>
 #include <span>
-#include <sstream>
 #include <string>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -51,14 +56,18 @@
 #endif
 
 #include "bpcm/core/error.hpp"
+#include "bpcm/io/checkpoint_archive.hpp"
+#include "bpcm/law/contact_history.hpp"
+#include "bpcm/law/contact_table.hpp"
 #include "bpcm/law/traits.hpp"
 #include "bpcm/solve/model.hpp"
 
 namespace bpcm {
 
 // 2: the extras section; 3: replacement records carry their preload energy; 7: the contact
-// states of both laws carry their dashpot credit; 9: the extras lead the payload.
-inline constexpr std::uint32_t checkpoint_version = 9;
+// states of both laws carry their dashpot credit; 9: the extras lead the payload; 10: fields
+// visited from one list per component (bodies as a vector, flags as checked bytes).
+inline constexpr std::uint32_t checkpoint_version = 10;
 inline constexpr std::size_t checkpoint_header_size = 32;
 
 namespace detail {
@@ -73,89 +82,6 @@ inline std::uint64_t fnv1a(std::span<const unsigned char> bytes,
   }
   return h;
 }
-
-/// Types stored as their bytes: plain aggregates of numbers and fixed-size Eigen objects (which
-/// own no memory, so their bytes are their value).
-template <class T>
-concept checkpoint_plain = std::is_trivially_destructible_v<T> && !std::is_pointer_v<T>;
-
-class checkpoint_writer {
- public:
-  template <checkpoint_plain T>
-  void put(const T& value) {
-    const auto* p = reinterpret_cast<const unsigned char*>(static_cast<const void*>(&value));
-    bytes.insert(bytes.end(), p, p + sizeof(T));
-  }
-  template <checkpoint_plain T>
-  void put(const std::vector<T>& values) {
-    put(static_cast<std::uint64_t>(values.size()));
-    if (values.empty()) return;
-    const auto* p = reinterpret_cast<const unsigned char*>(static_cast<const void*>(values.data()));
-    bytes.insert(bytes.end(), p, p + values.size() * sizeof(T));
-  }
-  void put(const std::string& s) {
-    put(static_cast<std::uint64_t>(s.size()));
-    bytes.insert(bytes.end(), s.begin(), s.end());
-  }
-  std::vector<unsigned char> bytes;
-};
-
-class checkpoint_reader {
- public:
-  checkpoint_reader(std::span<const unsigned char> payload, std::string source, std::size_t base)
-      : data_(payload), source_(std::move(source)), base_(base) {}
-
-  template <checkpoint_plain T>
-  void get(T& value, const char* what) {
-    need(sizeof(T), what);
-    std::memcpy(static_cast<void*>(&value), data_.data() + pos_, sizeof(T));
-    pos_ += sizeof(T);
-  }
-  template <checkpoint_plain T>
-  void get(std::vector<T>& values, const char* what) {
-    const std::size_t at = pos_;
-    std::uint64_t count = 0;
-    get(count, what);
-    // The count is bounded by the bytes left, so a corrupted count cannot ask for huge memory.
-    if (sizeof(T) > 0 && count > (data_.size() - pos_) / sizeof(T))
-      error_at(at, what, ": ", count, " entries of ", sizeof(T), " bytes declared, only ",
-               data_.size() - pos_, " bytes left");
-    values.resize(static_cast<std::size_t>(count));
-    if (count > 0)  // an empty vector's data() may be null, which memcpy must not get
-      std::memcpy(static_cast<void*>(values.data()), data_.data() + pos_,
-                  values.size() * sizeof(T));
-    pos_ += values.size() * sizeof(T);
-  }
-  void get(std::string& s, const char* what) {
-    std::vector<char> chars;
-    get(chars, what);
-    s.assign(chars.begin(), chars.end());
-  }
-
-  /// Checks a condition on data just read (at byte `at`).
-  template <class... Parts>
-  void check(bool condition, std::size_t at, Parts&&... parts) const {
-    if (!condition) error_at(at, std::forward<Parts>(parts)...);
-  }
-  template <class... Parts>
-  [[noreturn]] void error_at(std::size_t at, Parts&&... parts) const {
-    fail(source_, ": byte ", base_ + at, ": ", std::forward<Parts>(parts)...);
-  }
-  std::size_t position() const { return pos_; }
-  const std::string& source() const { return source_; }
-  bool done() const { return pos_ == data_.size(); }
-
- private:
-  void need(std::size_t n, const char* what) const {
-    if (data_.size() - pos_ < n)
-      error_at(pos_, "truncated payload: ", what, " needs ", n, " bytes, ", data_.size() - pos_,
-               " left");
-  }
-  std::span<const unsigned char> data_;
-  std::string source_;
-  std::size_t base_;
-  std::size_t pos_ = 0;
-};
 
 template <class T>
 void hash_in(std::uint64_t& h, const T& value) {
@@ -255,288 +181,91 @@ struct checkpoint_access {
     return h;
   }
 
-  static void save_extras(const checkpoint_extras* extras, detail::checkpoint_writer& w) {
-    const std::size_t count = extras ? extras->records_.size() : 0;
-    w.put(static_cast<std::uint64_t>(count));
-    for (std::size_t i = 0; i < count; ++i) {
-      w.put(extras->records_[i].first);
-      w.put(extras->records_[i].second);
-    }
-  }
+  // ---- the fields of each component, in file order, for the writer and the reader alike ----
+  // (`S` is the component, const when written.) A member that carries state from step to step
+  // is one line in the list of its component (docs/reliability.md).
 
-  /// Reads the extras section; into `extras` if given (skipped otherwise, still checked).
-  static void load_extras(detail::checkpoint_reader& r, checkpoint_extras* extras) {
-    const std::size_t at = r.position();
-    std::uint64_t count = 0;
-    r.get(count, "extras record count");
-    checkpoint_extras read;
-    for (std::uint64_t i = 0; i < count; ++i) {
-      std::string name;
-      std::vector<unsigned char> bytes;
-      r.get(name, "extras record name"), r.get(bytes, "extras record");
-      r.check(!read.has(name), at, "extras record '", name, "' appears twice");
-      read.records_.emplace_back(std::move(name), std::move(bytes));
-    }
-    if (extras) extras->records_ = std::move(read.records_);
+  template <class A, class S>
+  static void node_fields(A& a, S& n) {
+    a("node positions", n.x), a("node reference positions", n.x0);
+    a("node velocities", n.v), a("node forces", n.f), a("node masses", n.m);
+    a("node fixity", n.fixed), a("prescribed node velocities", n.v_prescribed);
+  }
+  template <class A, class S>
+  static void element_fields(A& a, S& e) {
+    a("element connectivity", e.nodes), a("element stresses", e.stress);
+    a("element law states", e.state), a("element alive flags", e.alive);
+    a("element bodies", e.body), a("element volumes", e.volume0);
+  }
+  template <class A, class S>
+  static void block_fields(A& a, S& b) {
+    a("bodies", b.bodies);
+    node_fields(a, b.nodes);
+    element_fields(a, b.elements);
+    a("block gravity", b.gravity), a("damping policy", b.damping), a("block time", b.time);
+  }
+  template <class A, class S>
+  static void particle_fields(A& a, S& p) {
+    a("particle centres", p.x), a("particle velocities", p.v), a("particle rotations", p.q);
+    a("particle angular velocities", p.w), a("particle radii", p.r), a("particle masses", p.m);
+    a("particle inertias", p.inertia), a("particle forces", p.f), a("particle torques", p.torque);
+    a("particle materials", p.material), a("particle fixity", p.fixed);
+  }
+  /// The model's own members. The particle contact history lives in the particle phase, which
+  /// hands it out as a view and takes it back through model::restored, so it is passed apart.
+  template <class A, class M, class H>
+  static void model_fields(A& a, M& m, H& particle_history) {
+    block_fields(a, m.blocks);
+    particle_fields(a, m.particles);
+    a("particle start positions", m.particle_x0), a("particle origins", m.particle_origin);
+    a("model settings", m.settings), a("generation parameters", m.generation_params);
+    a("random engine state", m.rng), a("replacement records", m.replacements);
+    a("time", m.time), a("step count", m.step_count), a("gravity", m.gravity_);
+    a("time step", m.dt_), a("last step", m.last_step_), a("automatic step flag", m.auto_step_);
+    a("topology flag", m.topology_changed_);
+    a("contact parameter table", m.phase_.table());
+    a("body contact materials", m.body_material_), a("cell bodies", m.cell_body_);
+    a("live incidence", m.live_incidence_);
+    a("free facets", m.facets_), a("facet local numbers", m.facet_local_);
+    a("semi-springs", m.semi_springs_.springs);
+    a("particle contact history", particle_history);
+    a("block contact history", m.semi_springs_.history);
+    a("pending generated-contact stresses", m.pending_stress_);
+  }
+  /// The whole payload: the extras' records (name, bytes), then the model.
+  template <class A, class X, class M, class H>
+  static void payload_fields(A& a, X& extras, M& m, H& particle_history) {
+    a("extras record", extras.records_);
+    model_fields(a, m, particle_history);
   }
 
   template <class M>
-  static void save(const M& m, detail::checkpoint_writer& w) {
-    const auto& b = m.blocks;
-    w.put(static_cast<std::uint64_t>(b.bodies.size()));
-    for (const auto& body : b.bodies) w.put(body);
-    w.put(b.nodes.x), w.put(b.nodes.x0), w.put(b.nodes.v), w.put(b.nodes.f), w.put(b.nodes.m);
-    w.put(b.nodes.fixed), w.put(b.nodes.v_prescribed);
-    w.put(b.elements.nodes), w.put(b.elements.stress), w.put(b.elements.state);
-    w.put(b.elements.alive), w.put(b.elements.body), w.put(b.elements.volume0);
-    w.put(b.gravity), w.put(b.damping), w.put(b.time);
-    const auto& p = m.particles;
-    w.put(p.x), w.put(p.v), w.put(p.q), w.put(p.w), w.put(p.r), w.put(p.m), w.put(p.inertia);
-    w.put(p.f), w.put(p.torque), w.put(p.material), w.put(p.fixed);
-    w.put(m.particle_x0), w.put(m.particle_origin);
-    w.put(m.settings), w.put(m.generation_params);
-    std::ostringstream rng;
-    rng << m.rng;  // the standard text form of the engine state
-    w.put(rng.str());
-    w.put(m.replacements), w.put(m.time), w.put(m.step_count);
-    w.put(m.gravity_), w.put(m.dt_), w.put(m.last_step_), w.put(m.auto_step_);
-    const auto& table = m.phase_.table();
-    w.put(m.topology_changed_), w.put(table.materials()), w.put(table.entries()),
-        w.put(table.entries_set());
-    w.put(m.body_material_), w.put(m.cell_body_), w.put(m.live_incidence_);
-    w.put(m.facets_), w.put(m.facet_local_), w.put(m.semi_springs_.springs);
-    save_history(m.phase_.history(), w);
-    save_history(m.semi_springs_.history, w);
-    w.put(m.pending_stress_);
+  static void save(const M& m, const checkpoint_extras* extras, detail::checkpoint_writer& w) {
+    const checkpoint_extras none;
+    payload_fields(w, extras ? *extras : none, m, m.phase_.history());
   }
 
+  /// Reads the extras alone (they lead the payload).
+  static void load_extras(detail::checkpoint_reader& r, checkpoint_extras& extras) {
+    r("extras record", extras.records_);
+    check_extras(r, extras);
+  }
+
+  /// Reads the model (and its extras into `extras` if given) into a fresh model, checks it and
+  /// only then moves it into `m`, so that a failed restore leaves `m` as it was.
   template <class M>
   static void load(M& m, detail::checkpoint_reader& r, checkpoint_extras* extras = nullptr) {
-    constexpr int D = M::D;
-    using E = typename M::element_type;
-    using L = typename M::block_law_type;
-    using body_type = block_body<L>;
     checkpoint_extras read_extras;
-    load_extras(r, &read_extras);
-    std::size_t at = r.position();
-    std::uint64_t body_count = 0;
-    r.get(body_count, "body count");
-    r.check(body_count < (std::uint64_t{1} << 31), at, "implausible body count ", body_count);
-    std::vector<body_type> bodies;
-    for (std::uint64_t i = 0; i < body_count; ++i) {
-      body_type body;
-      r.get(body, "body");
-      bodies.push_back(body);
-    }
-    node_store<D> nodes;
-    at = r.position();
-    r.get(nodes.x, "node positions"), r.get(nodes.x0, "node reference positions");
-    r.get(nodes.v, "node velocities"), r.get(nodes.f, "node forces");
-    r.get(nodes.m, "node masses"), r.get(nodes.fixed, "node fixity");
-    r.get(nodes.v_prescribed, "prescribed node velocities");
-    const std::size_t nn = nodes.x.size();
-    r.check(nodes.x0.size() == nn && nodes.v.size() == nn && nodes.f.size() == nn &&
-                nodes.m.size() == nn && nodes.fixed.size() == nn && nodes.v_prescribed.size() == nn,
-            at, "node arrays of different lengths");
-    for (std::size_t i = 0; i < nodes.x.size(); ++i)
-      r.check(nodes.x[i].allFinite() && nodes.v[i].allFinite() && std::isfinite(nodes.m[i]), at,
-              "block node ", i, " has a non-finite position, velocity or mass");
-    element_store<E, L> elements;
-    at = r.position();
-    r.get(elements.nodes, "element connectivity"), r.get(elements.stress, "element stresses");
-    r.get(elements.state, "element law states"), r.get(elements.alive, "element alive flags");
-    r.get(elements.body, "element bodies"), r.get(elements.volume0, "element volumes");
-    const std::size_t ne = elements.nodes.size();
-    r.check(elements.stress.size() == ne && elements.state.size() == ne &&
-                elements.alive.size() == ne && elements.body.size() == ne &&
-                elements.volume0.size() == ne,
-            at, "element arrays of different lengths");
-    for (std::size_t e = 0; e < ne; ++e)
-      for (index id : elements.nodes[e])
-        r.check(id >= 0 && static_cast<std::size_t>(id) < nn, at, "element ", e, " refers to node ",
-                id, " of ", nn);
-    index node_end = 0, element_end = 0;
-    for (std::size_t i = 0; i < bodies.size(); ++i) {
-      const body_type& body = bodies[i];
-      r.check(body.first_node == node_end && body.node_count > 0 &&
-                  body.node_count <= index(nn) - node_end && body.first_element == element_end &&
-                  body.element_count > 0 && body.element_count <= index(ne) - element_end,
-              at, "body ", i, " does not continue the node and element ranges");
-      node_end += body.node_count;
-      element_end += body.element_count;
-      for (index e = body.first_element; e < element_end && e < index(ne); ++e)
-        r.check(elements.body[e] == index(i), at, "element ", e, " is not in body ", i);
-    }
-    r.check(static_cast<std::size_t>(node_end) == nn && static_cast<std::size_t>(element_end) == ne,
-            at, "bodies cover ", node_end, " nodes and ", element_end,
-            " elements, the stores hold ", nn, " and ", ne);
-    vec<D> block_gravity;
-    typename M::damping_type damping = m.blocks.damping;
-    double block_time = 0.0;
-    r.get(block_gravity, "block gravity"), r.get(damping, "damping policy");
-    r.get(block_time, "block time");
-
-    particle_store<D> p;
-    at = r.position();
-    r.get(p.x, "particle centres"), r.get(p.v, "particle velocities");
-    r.get(p.q, "particle rotations"), r.get(p.w, "particle angular velocities");
-    r.get(p.r, "particle radii"), r.get(p.m, "particle masses");
-    r.get(p.inertia, "particle inertias"), r.get(p.f, "particle forces");
-    r.get(p.torque, "particle torques"), r.get(p.material, "particle materials");
-    r.get(p.fixed, "particle fixity");
-    const std::size_t np = p.x.size();
-    for (std::size_t i = 0; i < p.x.size() && i < p.r.size() && i < p.m.size(); ++i)
-      r.check(p.x[i].allFinite() && std::isfinite(p.r[i]) && p.r[i] > 0.0 &&
-                  std::isfinite(p.m[i]) && p.m[i] > 0.0,
-              at, "particle ", i, " has a non-finite centre or a radius or mass that is not > 0");
-    r.check(p.v.size() == np && p.q.size() == np && p.w.size() == np && p.r.size() == np &&
-                p.m.size() == np && p.inertia.size() == np && p.f.size() == np &&
-                p.torque.size() == np && p.material.size() == np && p.fixed.size() == np,
-            at, "particle arrays of different lengths");
-    std::vector<vec<D>> particle_x0;
-    std::vector<index> particle_origin;
-    at = r.position();
-    r.get(particle_x0, "particle start positions"), r.get(particle_origin, "particle origins");
-    r.check(particle_x0.size() == np && particle_origin.size() == np, at,
-            "particle start positions or origins do not match the ", np, " particles");
-
-    model_settings settings;
-    typename M::generation_type::params generation;
-    std::string rng_text;
-    at = r.position();
-    r.get(settings, "model settings"), r.get(generation, "generation parameters");
-    r.check(flag_byte(settings.lock_rotation) && flag_byte(settings.replacement) &&
-                flag_byte(settings.bond_new_contacts) &&
-                static_cast<std::uint8_t>(settings.bond_strength) <= 1,
-            at, "a model setting flag is not 0 or 1");
-    at = r.position();
-    r.get(rng_text, "random engine state");
-    std::mt19937_64 rng;
-    {
-      std::istringstream in(rng_text);
-      in >> rng;
-      r.check(!in.fail(), at, "random engine state does not parse");
-    }
-    std::vector<replacement_record> replacements;
-    double time = 0.0, dt = 0.0, last_step = 0.0;
-    long long step_count = 0;
-    vec<D> gravity;
-    std::uint8_t auto_step = 1, topology_changed = 1;
-    int materials = 0;
-    r.get(replacements, "replacement records"), r.get(time, "time");
-    r.get(step_count, "step count");
-    at = r.position();
-    r.get(gravity, "gravity"), r.get(dt, "time step"), r.get(last_step, "last step");
-    r.check(std::isfinite(dt) && dt >= 0.0 && std::isfinite(last_step) && last_step >= 0.0, at,
-            "time step ", dt, " or last step ", last_step, " is not a finite value >= 0");
-    at = r.position();
-    r.get(auto_step, "automatic step flag"), r.get(topology_changed, "topology flag");
-    r.check(auto_step <= 1 && topology_changed <= 1, at, "step or topology flag is not 0 or 1");
-    at = r.position();
-    r.get(materials, "contact material count");
-    std::vector<typename M::params> table;
-    std::vector<char> set;
-    r.get(table, "contact parameter table"), r.get(set, "contact parameter flags");
-    r.check(materials >= 0 && table.size() == std::size_t(materials) * std::size_t(materials) &&
-                set.size() == table.size(),
-            at, "contact parameter table of ", table.size(), " entries for ", materials,
-            " materials");
-    std::vector<int> body_material, cell_body, live_incidence, facet_local;
-    std::vector<facet<D>> facets;
-    std::vector<semi_spring<D>> springs;
-    at = r.position();
-    r.get(body_material, "body contact materials"), r.get(cell_body, "cell bodies");
-    r.get(live_incidence, "live incidence"), r.get(facets, "free facets");
-    r.get(facet_local, "facet local numbers"), r.get(springs, "semi-springs");
-    r.check(body_material.size() == bodies.size() && facet_local.size() == facets.size(), at,
-            "cached topology does not match the bodies");
-    r.check(cell_body.empty() || cell_body.size() == ne, at, "cell bodies for ", cell_body.size(),
-            " of ", ne, " elements");
-    for (int b : cell_body)
-      r.check(b >= 0 && static_cast<std::size_t>(b) < bodies.size(), at, "cell of body ", b, " of ",
-              bodies.size());
-    for (int material : body_material)
-      r.check(material >= 0, at, "body contact material ", material);
-    for (int local : facet_local)
-      r.check(local >= 0 && local <= D, at, "facet local number ", local, " of a cell of ", D + 1,
-              " nodes");
-    for (const auto& f : facets) {
-      r.check(f.cell >= 0 && static_cast<std::size_t>(f.cell) < ne, at, "facet of cell ", f.cell,
-              " of ", ne);
-      for (index id : f.nodes)
-        r.check(id >= 0 && static_cast<std::size_t>(id) < nn, at, "facet node ", id, " of ", nn);
-    }
-    for (const auto& s : springs)
-      r.check(s.facet >= 0 && static_cast<std::size_t>(s.facet) < facets.size(), at,
-              "semi-spring on facet ", s.facet, " of ", facets.size());
-    contact_history<typename M::state> particle_history, block_history;
-    at = r.position();
-    load_history<M>(particle_history, r, "particle contact history");
-    // The particle phase makes every pair of this history a candidate at its next rebuild.
-    for (const contact_key& k : particle_history.keys()) {
-      const bool pair = k.kind == contact_kind::particle_particle;
-      r.check((pair || k.kind == contact_kind::particle_block) && k.a >= 0 &&
-                  static_cast<std::size_t>(k.a) < np && k.b >= 0 &&
-                  (pair ? k.a < k.b && static_cast<std::size_t>(k.b) < np
-                        : static_cast<std::size_t>(k.b) < ne),
-              at, "particle contact (", k.a, ", ", k.b, ") for ", np, " particles and ", ne,
-              " elements");
-    }
-    load_history<M>(block_history, r, "block contact history");
-    std::vector<std::pair<index, voigt>> pending;
-    r.get(pending, "pending generated-contact stresses");
-    r.check(r.done(), r.position(), "payload has trailing bytes");
-
-    // Rebuild the block system through add_body (which also builds the node–element incidence),
-    // from the reference positions, then put the saved state over it.
-    decltype(m.blocks) blocks(damping);
-    for (std::size_t i = 0; i < bodies.size(); ++i) {
-      const body_type& body = bodies[i];
-      simplex_mesh<D> mesh;
-      for (index n = 0; n < body.node_count; ++n)
-        mesh.nodes.push_back(nodes.x0[body.first_node + n]);
-      for (index e = 0; e < body.element_count; ++e) {
-        auto cell = elements.nodes[body.first_element + e];
-        for (index& id : cell) {
-          r.check(id >= body.first_node && id < body.first_node + body.node_count, at, "element ",
-                  body.first_element + e, " uses node ", id, " outside its body ", i);
-          id -= body.first_node;
-        }
-        mesh.cells.push_back(cell);
-      }
-      blocks.add_body(mesh, body.material);
-    }
-    blocks.nodes = std::move(nodes);
-    blocks.elements = std::move(elements);
-    blocks.gravity = block_gravity;
-    blocks.time = block_time;
-
-    m.blocks = std::move(blocks);
-    m.particles = std::move(p);
-    m.particle_x0 = std::move(particle_x0);
-    m.particle_origin = std::move(particle_origin);
-    m.settings = settings;
-    m.generation_params = generation;
-    m.rng = rng;
-    m.replacements = std::move(replacements);
-    m.time = time;
-    m.step_count = step_count;
-    m.gravity_ = gravity;
-    m.dt_ = dt;
-    m.last_step_ = last_step;
-    m.auto_step_ = auto_step != 0;
-    m.topology_changed_ = topology_changed != 0;
-    m.phase_.table() =
-        contact_table<typename M::params>::restore(materials, std::move(table), std::move(set));
-    m.body_material_ = std::move(body_material);
-    m.cell_body_ = std::move(cell_body);
-    m.live_incidence_ = std::move(live_incidence);
-    m.facets_ = std::move(facets);
-    m.facet_local_ = std::move(facet_local);
-    m.semi_springs_.springs = std::move(springs);
-    m.semi_springs_.history = std::move(block_history);
-    m.pending_stress_ = std::move(pending);
-    m.restored(particle_history);
+    M fresh;
+    contact_history<typename M::state> particle_history;
+    payload_fields(r, read_extras, fresh, particle_history);
+    if (!r.done()) r.error_at(r.position(), "payload has trailing bytes");
+    check_extras(r, read_extras);
+    check_model(r, fresh, particle_history);
+    check_bodies(r, fresh.blocks);
+    fresh.blocks.restored();
+    fresh.restored(particle_history);
+    m = std::move(fresh);
     if (extras) {
       extras->records_ = std::move(read_extras.records_);
       extras->source = r.source();
@@ -544,37 +273,156 @@ struct checkpoint_access {
   }
 
  private:
+  static void check_extras(const detail::checkpoint_reader& r, const checkpoint_extras& x) {
+    for (std::size_t i = 0; i < x.records_.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        r.check(x.records_[i].first != x.records_[j].first, "extras record", "extras record '",
+                x.records_[i].first, "' appears twice");
+  }
+
+  /// The checks that need several fields: equal lengths of the arrays of a store, indices in
+  /// range, finite values where a step would spread a non-finite one.
+  template <class M, class H>
+  static void check_model(const detail::checkpoint_reader& r, const M& m,
+                          const H& particle_history) {
+    constexpr int D = M::D;
+    const auto& nodes = m.blocks.nodes;
+    const std::size_t nn = nodes.x.size();
+    r.check(nodes.x0.size() == nn && nodes.v.size() == nn && nodes.f.size() == nn &&
+                nodes.m.size() == nn && nodes.fixed.size() == nn && nodes.v_prescribed.size() == nn,
+            "node positions", "node arrays of different lengths");
+    for (std::size_t i = 0; i < nn; ++i)
+      r.check(nodes.x[i].allFinite() && nodes.v[i].allFinite() && std::isfinite(nodes.m[i]),
+              "node positions", "block node ", i, " has a non-finite position, velocity or mass");
+    const auto& elements = m.blocks.elements;
+    const std::size_t ne = elements.nodes.size();
+    r.check(elements.stress.size() == ne && elements.state.size() == ne &&
+                elements.alive.size() == ne && elements.body.size() == ne &&
+                elements.volume0.size() == ne,
+            "element connectivity", "element arrays of different lengths");
+    for (std::size_t e = 0; e < ne; ++e)
+      for (index id : elements.nodes[e])
+        r.check(id >= 0 && static_cast<std::size_t>(id) < nn, "element connectivity", "element ", e,
+                " refers to node ", id, " of ", nn);
+
+    const auto& p = m.particles;
+    const std::size_t np = p.x.size();
+    for (std::size_t i = 0; i < np && i < p.r.size() && i < p.m.size(); ++i)
+      r.check(p.x[i].allFinite() && std::isfinite(p.r[i]) && p.r[i] > 0.0 &&
+                  std::isfinite(p.m[i]) && p.m[i] > 0.0,
+              "particle centres", "particle ", i,
+              " has a non-finite centre or a radius or mass that is not > 0");
+    r.check(p.v.size() == np && p.q.size() == np && p.w.size() == np && p.r.size() == np &&
+                p.m.size() == np && p.inertia.size() == np && p.f.size() == np &&
+                p.torque.size() == np && p.material.size() == np && p.fixed.size() == np,
+            "particle centres", "particle arrays of different lengths");
+    r.check(m.particle_x0.size() == np && m.particle_origin.size() == np,
+            "particle start positions", "particle start positions or origins do not match the ", np,
+            " particles");
+
+    const model_settings& s = m.settings;
+    r.check(flag_byte(s.lock_rotation) && flag_byte(s.replacement) &&
+                flag_byte(s.bond_new_contacts) && static_cast<std::uint8_t>(s.bond_strength) <= 1,
+            "model settings", "a model setting flag is not 0 or 1");
+    r.check(
+        std::isfinite(m.dt_) && m.dt_ >= 0.0 && std::isfinite(m.last_step_) && m.last_step_ >= 0.0,
+        "time step", "time step ", m.dt_, " or last step ", m.last_step_,
+        " is not a finite value >= 0");
+
+    const std::size_t bodies = m.blocks.bodies.size(), facets = m.facets_.size();
+    r.check(m.body_material_.size() == bodies && m.facet_local_.size() == facets,
+            "body contact materials", "cached topology does not match the bodies");
+    r.check(m.cell_body_.empty() || m.cell_body_.size() == ne, "cell bodies", "cell bodies for ",
+            m.cell_body_.size(), " of ", ne, " elements");
+    for (int b : m.cell_body_)
+      r.check(b >= 0 && static_cast<std::size_t>(b) < bodies, "cell bodies", "cell of body ", b,
+              " of ", bodies);
+    for (int material : m.body_material_)
+      r.check(material >= 0, "body contact materials", "body contact material ", material);
+    for (int local : m.facet_local_)
+      r.check(local >= 0 && local <= D, "facet local numbers", "facet local number ", local,
+              " of a cell of ", D + 1, " nodes");
+    for (const auto& f : m.facets_) {
+      r.check(f.cell >= 0 && static_cast<std::size_t>(f.cell) < ne, "free facets", "facet of cell ",
+              f.cell, " of ", ne);
+      for (index id : f.nodes)
+        r.check(id >= 0 && static_cast<std::size_t>(id) < nn, "free facets", "facet node ", id,
+                " of ", nn);
+    }
+    for (const auto& spring : m.semi_springs_.springs)
+      r.check(spring.facet >= 0 && static_cast<std::size_t>(spring.facet) < facets, "semi-springs",
+              "semi-spring on facet ", spring.facet, " of ", facets);
+
+    // The particle phase makes every pair of this history a candidate at its next rebuild.
+    for (const contact_key& k : particle_history.keys()) {
+      const bool pair = k.kind == contact_kind::particle_particle;
+      r.check((pair || k.kind == contact_kind::particle_block) && k.a >= 0 &&
+                  static_cast<std::size_t>(k.a) < np && k.b >= 0 &&
+                  (pair ? k.a < k.b && static_cast<std::size_t>(k.b) < np
+                        : static_cast<std::size_t>(k.b) < ne),
+              "particle contact history", "particle contact (", k.a, ", ", k.b, ") for ", np,
+              " particles and ", ne, " elements");
+    }
+    check_started<M>(r, particle_history, "particle contact history");
+    check_started<M>(r, m.semi_springs_.history, "block contact history");
+  }
+
+  /// The bodies cover the node and element ranges in order, and each is a body that add_body
+  /// accepts (its material, its elements at their reference positions): checked by adding it to
+  /// a scratch block system, as the scene that wrote the checkpoint did.
+  template <class B>
+  static void check_bodies(const detail::checkpoint_reader& r, const B& blocks) {
+    constexpr int D = B::D;
+    const std::size_t nn = blocks.nodes.x.size(), ne = blocks.elements.nodes.size();
+    index node_end = 0, element_end = 0;
+    for (std::size_t i = 0; i < blocks.bodies.size(); ++i) {
+      const auto& body = blocks.bodies[i];
+      r.check(body.first_node == node_end && body.node_count > 0 &&
+                  body.node_count <= index(nn) - node_end && body.first_element == element_end &&
+                  body.element_count > 0 && body.element_count <= index(ne) - element_end,
+              "bodies", "body ", i, " does not continue the node and element ranges");
+      node_end += body.node_count;
+      element_end += body.element_count;
+      for (index e = body.first_element; e < element_end; ++e)
+        r.check(blocks.elements.body[e] == index(i), "bodies", "element ", e, " is not in body ",
+                i);
+    }
+    r.check(static_cast<std::size_t>(node_end) == nn && static_cast<std::size_t>(element_end) == ne,
+            "bodies", "bodies cover ", node_end, " nodes and ", element_end,
+            " elements, the stores hold ", nn, " and ", ne);
+    B scratch(blocks.damping);
+    for (std::size_t i = 0; i < blocks.bodies.size(); ++i) {
+      const auto& body = blocks.bodies[i];
+      simplex_mesh<D> mesh;
+      for (index n = 0; n < body.node_count; ++n)
+        mesh.nodes.push_back(blocks.nodes.x0[body.first_node + n]);
+      for (index e = 0; e < body.element_count; ++e) {
+        auto cell = blocks.elements.nodes[body.first_element + e];
+        for (index& id : cell) {
+          r.check(id >= body.first_node && id < body.first_node + body.node_count,
+                  "element connectivity", "element ", body.first_element + e, " uses node ", id,
+                  " outside its body ", i);
+          id -= body.first_node;
+        }
+        mesh.cells.push_back(cell);
+      }
+      scratch.add_body(mesh, body.material);
+    }
+  }
+
+  template <class M, class H>
+  static void check_started(const detail::checkpoint_reader& r, const H& h, const char* what) {
+    if constexpr (contact_law_traits<typename M::contact_law_type, M::D>::has_started_flag)
+      for (index i = 0; i < h.size(); ++i)
+        r.check(flag_byte(h.state(i).started), what, what, ": a contact state flag is not 0 or 1");
+  }
+
   /// Whether the byte of a stored bool is 0 or 1 (looked at as a byte: loading a bool that
   /// holds another value is undefined).
   static bool flag_byte(const bool& b) {
     unsigned char byte = 0;
     std::memcpy(&byte, &b, 1);
     return byte <= 1;
-  }
-  template <class H>
-  static void save_history(const H& h, detail::checkpoint_writer& w) {
-    const auto keys = h.keys();
-    w.put(std::vector<contact_key>(keys.begin(), keys.end()));
-    std::vector<std::remove_cvref_t<decltype(h.state(0))>> states;
-    for (index i = 0; i < h.size(); ++i) states.push_back(h.state(i));
-    w.put(states);
-  }
-  template <class M, class H>
-  static void load_history(H& h, detail::checkpoint_reader& r, const char* what) {
-    std::vector<contact_key> keys;
-    std::vector<std::remove_cvref_t<decltype(h.state(0))>> states;
-    const std::size_t at = r.position();
-    r.get(keys, what), r.get(states, what);
-    r.check(keys.size() == states.size(), at, what, ": ", keys.size(), " keys but ", states.size(),
-            " states");
-    for (const auto& state : states)
-      if constexpr (contact_law_traits<typename M::contact_law_type, M::D>::has_started_flag)
-        r.check(flag_byte(state.started), at, what, ": a contact state flag is not 0 or 1");
-    for (std::size_t i = 1; i < keys.size(); ++i)
-      r.check(keys[i - 1] < keys[i], at, what, ": keys not sorted at ", i);
-    h.clear();
-    h.merge(keys);
-    for (std::size_t i = 0; i < keys.size(); ++i) h.state(static_cast<index>(i)) = states[i];
   }
 };
 
@@ -584,17 +432,15 @@ std::vector<unsigned char> checkpoint_bytes(const model<Config>& m,
                                             const checkpoint_extras* extras = nullptr) {
   using M = model<Config>;
   detail::checkpoint_writer payload;
-  checkpoint_access::save_extras(extras, payload);
-  checkpoint_access::save(m, payload);
+  checkpoint_access::save(m, extras, payload);
   detail::checkpoint_writer out;
-  out.bytes.insert(out.bytes.end(), std::begin(detail::checkpoint_magic),
-                   std::end(detail::checkpoint_magic));
-  out.put(checkpoint_version);
-  out.put(static_cast<std::uint32_t>(M::D));
-  out.put(checkpoint_access::fingerprint<M>());
-  out.put(static_cast<std::uint64_t>(payload.bytes.size()));
+  out("magic", detail::checkpoint_magic);
+  out("format version", checkpoint_version);
+  out("dimension", static_cast<std::uint32_t>(M::D));
+  out("layout fingerprint", checkpoint_access::fingerprint<M>());
+  out("payload size", static_cast<std::uint64_t>(payload.bytes.size()));
   out.bytes.insert(out.bytes.end(), payload.bytes.begin(), payload.bytes.end());
-  out.put(detail::fnv1a(out.bytes));
+  out("checksum", detail::fnv1a(out.bytes));
   return std::move(out.bytes);
 }
 
@@ -675,7 +521,7 @@ inline checkpoint_extras read_checkpoint_extras(const std::filesystem::path& pat
   detail::checkpoint_reader reader(detail::checked_payload(bytes, path.string()), path.string(),
                                    checkpoint_header_size);
   checkpoint_extras extras;
-  checkpoint_access::load_extras(reader, &extras);
+  checkpoint_access::load_extras(reader, extras);
   extras.source = path.string();
   return extras;
 }
