@@ -35,8 +35,6 @@ concept checkpoint_plain = std::is_trivially_destructible_v<T> && !std::is_point
 /// how each type is stored).
 class checkpoint_writer {
  public:
-  static constexpr bool reading = false;
-
   template <checkpoint_plain T>
   void operator()(const char*, const T& value) {
     append(&value, sizeof(T));
@@ -88,8 +86,6 @@ class checkpoint_writer {
 /// notes where each named field starts, so that later checks on several fields can name a byte.
 class checkpoint_reader {
  public:
-  static constexpr bool reading = true;
-
   checkpoint_reader(std::span<const unsigned char> payload, std::string source, std::size_t base)
       : data_(payload), source_(std::move(source)), base_(base) {}
 
