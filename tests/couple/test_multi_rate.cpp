@@ -7,6 +7,7 @@
 
 #include "../model_config.hpp"
 
+#include <bpcm/io/checkpoint.hpp>
 #include <bpcm/mesh/structured.hpp>
 #include <bpcm/observe/energy_budget.hpp>
 #include <cmath>
@@ -218,4 +219,24 @@ TEST_CASE("multi-rate: the motion converges to the single-rate motion as the ste
   CHECK(error[0] > 0.0);
   CHECK(error[1] < 0.6 * error[0]);
   CHECK(error[2] < 0.6 * error[1]);
+}
+
+TEST_CASE("multi-rate: a checkpoint written between two steps continues bit for bit") {
+  using namespace multi_rate_test;
+  struck_model a;
+  build_struck_block(a);
+  a.settings.node_substeps = 0;
+  a.use_stable_time_step();
+  REQUIRE(a.node_substeps() > 1);
+  // Past the impact, so that the momentum windows hold something.
+  for (int s = 0; s < 300; ++s) a.step();
+  const std::vector<unsigned char> bytes = checkpoint_bytes(a);
+  const int substeps = a.node_substeps();
+  for (int s = 0; s < 300; ++s) a.step();
+  struck_model b;
+  restore_checkpoint(b, bytes, "multi-rate checkpoint");
+  CHECK(b.node_substeps() == substeps);
+  for (int s = 0; s < 300; ++s) b.step();
+  CHECK(positions(b) == positions(a));
+  CHECK(linear_momentum(b) == linear_momentum(a));
 }

@@ -222,6 +222,11 @@ struct checkpoint_access {
     a("random engine state", m.rng), a("replacement records", m.replacements);
     a("time", m.time), a("step count", m.step_count), a("gravity", m.gravity_);
     a("time step", m.dt_), a("last step", m.last_step_), a("automatic step flag", m.auto_step_);
+    a("node substeps", m.substeps_), a("last step's node substeps", m.last_substeps_);
+    a("last node substep", m.last_node_step_);
+    a("impulse window", m.window_.impulse), a("angular impulse window", m.window_.spin);
+    a("next impulse window", m.next_window_.impulse);
+    a("next angular impulse window", m.next_window_.spin);
     a("topology flag", m.topology_changed_);
     a("contact parameter table", m.phase_.table());
     a("body contact materials", m.body_material_), a("cell bodies", m.cell_body_);
@@ -328,6 +333,20 @@ struct checkpoint_access {
         std::isfinite(m.dt_) && m.dt_ >= 0.0 && std::isfinite(m.last_step_) && m.last_step_ >= 0.0,
         "time step", "time step ", m.dt_, " or last step ", m.last_step_,
         " is not a finite value >= 0");
+
+    r.check(s.node_substeps >= 0 && s.node_substeps <= max_node_substeps, "model settings",
+            "node_substeps ", s.node_substeps, " is not in [0, ", max_node_substeps, "]");
+    r.check(m.substeps_ >= 1 && m.substeps_ <= max_node_substeps && m.last_substeps_ >= 1 &&
+                m.last_substeps_ <= max_node_substeps,
+            "node substeps", "node substeps ", m.substeps_, " or ", m.last_substeps_,
+            " is not in [1, ", max_node_substeps, "]");
+    r.check(std::isfinite(m.last_node_step_) && m.last_node_step_ >= 0.0, "last node substep",
+            "last node substep ", m.last_node_step_, " is not a finite value >= 0");
+    for (const auto* w : {&m.window_, &m.next_window_})
+      r.check(
+          (w->impulse.empty() || w->impulse.size() == np) && w->spin.size() == w->impulse.size(),
+          "impulse window", "an impulse window of ", w->impulse.size(), " entries for ", np,
+          " particles");
 
     const std::size_t bodies = m.blocks.bodies.size(), facets = m.facets_.size();
     r.check(m.body_material_.size() == bodies && m.facet_local_.size() == facets,

@@ -68,39 +68,25 @@
 namespace bpcm {
 
 namespace detail {
-template <class C>
-struct broad_phase_of {
-  using type = pocm;
+/// An optional role of the configuration: `Member<C>` (an alias naming C's member type) where C
+/// declares it, `Default` otherwise.
+template <class Default, template <class> class Member, class C>
+struct optional_role {
+  using type = Default;
 };
-template <class C>
+template <class Default, template <class> class Member, class C>
 requires requires {
-  typename C::broad_phase;
+  typename Member<C>;
 }
-struct broad_phase_of<C> {
-  using type = typename C::broad_phase;
+struct optional_role<Default, Member, C> {
+  using type = Member<C>;
 };
 template <class C>
-struct criterion_of {
-  using type = strength_exhausted;
-};
+using broad_phase_member = typename C::broad_phase;
 template <class C>
-requires requires {
-  typename C::criterion;
-}
-struct criterion_of<C> {
-  using type = typename C::criterion;
-};
+using criterion_member = typename C::criterion;
 template <class C>
-struct damping_of {
-  using type = no_damping;
-};
-template <class C>
-requires requires {
-  typename C::damping;
-}
-struct damping_of<C> {
-  using type = typename C::damping;
-};
+using damping_member = typename C::damping;
 }  // namespace detail
 
 /// The strength that the bonded first contacts of a replaced element's particles start with
@@ -168,7 +154,8 @@ template <class Config>
 class model {
   static_assert(check_config<Config>());
   // io/checkpoint.hpp saves and restores every member that carries state, private ones included:
-  // a member added here that survives a step must be added there too.
+  // a member added here that survives a step must be added as one line to
+  // checkpoint_access::model_fields there (and checkpoint_version bumped).
   friend struct checkpoint_access;
 
  public:
@@ -177,9 +164,12 @@ class model {
   using block_law_type = typename Config::block_law;
   using contact_law_type = typename Config::contact_law;
   using generation_type = typename Config::generation;
-  using broad_phase_type = typename detail::broad_phase_of<Config>::type;
-  using damping_type = typename detail::damping_of<Config>::type;
-  using criterion_type = typename detail::criterion_of<Config>::type;
+  using broad_phase_type =
+      typename detail::optional_role<pocm, detail::broad_phase_member, Config>::type;
+  using damping_type =
+      typename detail::optional_role<no_damping, detail::damping_member, Config>::type;
+  using criterion_type =
+      typename detail::optional_role<strength_exhausted, detail::criterion_member, Config>::type;
   using params = typename contact_law_type::params;
   using state = typename contact_law_type::template state<D>;
   static_assert(broad_phase<broad_phase_type, D>,
@@ -368,7 +358,8 @@ class model {
   /// particle–block contact on a moving node (docs/conventions.md "Multi-rate stepping").
   int substeps_for(const time_step_report& r, double by_elements, double by_springs) const {
     const int n = settings.node_substeps;
-    require(n >= 0, "model: node_substeps must be >= 0, got ", n);
+    require(n >= 0 && n <= max_node_substeps, "model: node_substeps must be in [0, ",
+            max_node_substeps, "], got ", n);
     if (n != 0) return n;
     if (!(r.block_rate_step > 0.0) || !std::isfinite(r.particle_rate_step) ||
         !(r.particle_rate_step > r.block_rate_step))
