@@ -9,9 +9,9 @@
 //
 // Both report particle_steps_per_s (particles × steps per second) and steps_per_s; the ratio of
 // the two particle_steps_per_s is the cost of the coupling. The scenes:
-//   rsa:     examples/rsa_slope at --scale paper (23,400 bonded soil discs, 19 elastic rock
+//   rsa:     examples/paper/rsa_slope at --scale paper (23,400 bonded soil discs, 19 elastic rock
 //            blocks, the bed), after 200 steps under gravity;
-//   bedding: examples/bedding_slope at --scale paper (144 tri3 of softening rock on a 30°
+//   bedding: examples/paper/bedding_slope at --scale paper (144 tri3 of softening rock on a 30°
 //            plane), its lower half replaced by clusters of 100 particles (7,200 particles, Eq. 30
 //            preloads), after 200 steps.
 // Each scene is built once (the rsa packing takes about half a minute) and copied for every

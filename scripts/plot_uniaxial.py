@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Figures of the uniaxial compression example (examples/uniaxial_compression).
+"""Figures of the uniaxial compression example (examples/paper/uniaxial_compression).
 
   plot_uniaxial.py curve CSV PNG [--ucs PA] [--label TEXT] [--more CSV:LABEL ...]
       stress-strain curve(s) from the example's CSV (axial_strain,axial_stress), with the

@@ -1,4 +1,4 @@
-// The energy budget of the bedding rock slope (examples/bedding_slope, seed paper §4.4), 2D
+// The energy budget of the bedding rock slope (examples/paper/bedding_slope, seed paper §4.4), 2D
 // small scale: observe/energy_budget.hpp observes the slide and its break-up into particles and
 // writes the budget as CSV (scripts/plot_energy_budget.py draws it; docs/reliability.md).
 //

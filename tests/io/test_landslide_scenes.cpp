@@ -1,7 +1,7 @@
-// Short runs of the two landslide scenes (examples/rsa_slope, examples/bedding_slope): mass kept
-// through replacements to round-off, no NaN, particles generated in the bedding slope, frames
-// that an independent VTK reader (meshio) reads with the right counts, and a bit-identical
-// repeat with the same seed.
+// Short runs of the two landslide scenes (examples/paper/rsa_slope,
+// examples/paper/bedding_slope): mass kept through replacements to round-off, no NaN, particles
+// generated in the bedding slope, frames that an independent VTK reader (meshio) reads with the
+// right counts, and a bit-identical repeat with the same seed.
 #include <doctest/doctest.h>
 
 #include <cstdio>

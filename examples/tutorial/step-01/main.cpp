@@ -7,7 +7,7 @@
 //   s(t) = ½ g (sin θ − μ cos θ) t²,   μ = tan φ,
 //
 // which this program checks: it returns 0 when the simulated distance is within 0.5 % of it.
-// The same case, with rotation, is the seed paper's Figs. 5–7 (examples/sliding_particle).
+// The same case, with rotation, is the seed paper's Figs. 5–7 (examples/paper/sliding_particle).
 #include <bpcm/bpcm.hpp>
 #include <cmath>
 #include <cstdio>
