@@ -128,9 +128,11 @@ void require_finite(const Model& m) {
 #pragma GCC diagnostic pop
 #endif
 
+/// A monitor: block node `node`, or with `particle` set, the particle of that index.
 struct monitor_point {
   std::string label;
   bpcm::index node;
+  bool particle = false;
 };
 
 /// Runs `m` to `t_end` writing `frames` frames (plus one at the start), the monitors
@@ -162,10 +164,11 @@ std::pair<double, double> run(Model& m, const std::string& name, const options& 
   fs::create_directories(o.out);
   bpcm::model_frames frames(o.out, name);
   bpcm::bond_tracker bonds;
-  std::vector<bpcm::index> nodes;
+  std::vector<bpcm::monitor_target> targets;
   std::vector<std::string> labels;
   for (const auto& p : points) {
-    nodes.push_back(p.node);
+    targets.push_back(p.particle ? bpcm::monitor_target::particle(p.node)
+                                 : bpcm::monitor_target::node(p.node));
     labels.push_back(p.label);
   }
   const fs::path globals_csv = o.out / "globals.csv", points_csv = o.out / "points.csv";
@@ -173,10 +176,10 @@ std::pair<double, double> run(Model& m, const std::string& name, const options& 
       resumed
           ? bpcm::global_monitor(globals_csv, &bonds, resumed->get<std::uint64_t>("globals_bytes"))
           : bpcm::global_monitor(globals_csv, &bonds);
-  bpcm::point_monitor monitor =
-      resumed ? bpcm::point_monitor(points_csv, nodes, labels, Model::D,
-                                    resumed->get<std::uint64_t>("points_bytes"))
-              : bpcm::point_monitor(points_csv, nodes, labels, Model::D);
+  bpcm::point_monitor monitor = bpcm::point_monitor::following(
+      points_csv, targets, labels, Model::D,
+      resumed ? std::optional<std::uintmax_t>(resumed->get<std::uint64_t>("points_bytes"))
+              : std::nullopt);
   const double frame_interval = t_end / o.frames;
   double mass0 = 0.0, frame_start = frame_interval, monitor_start = monitor_interval;
   if (resumed) {

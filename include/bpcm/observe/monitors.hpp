@@ -2,14 +2,15 @@
 /// \file
 /// CSV monitors of a whole `bpcm::model<Config>` while it runs, each an observer for
 /// `model::run_until(t, observers...)` (thinned by `every`, observe/every.hpp): the history of
-/// chosen block nodes (point_monitor), of global quantities (global_monitor), and the count of
-/// broken bonds that the global monitor reports (bond_tracker, called every step).
+/// chosen block nodes and particles (point_monitor), of global quantities (global_monitor), and the
+/// count of broken bonds that the global monitor reports (bond_tracker, called every step).
 
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <iterator>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -114,36 +115,74 @@ class bond_tracker {
   mutable std::function<void()> refresh_;
 };
 
-/// CSV history of chosen block nodes: time, then per node its position, displacement and
-/// velocity (D components each), in columns named `<label>_x`, `<label>_ux`, `<label>_vx`, ...
+/// What a monitor column follows: a block node or a particle, by its index in the model's node
+/// or particle store (particles are only ever appended, so the index of one stays its own).
+struct monitor_target {
+  enum class kind : std::uint8_t { node, particle };
+  kind what = kind::node;
+  index id = 0;
+  static monitor_target node(index i) { return {kind::node, i}; }
+  static monitor_target particle(index i) { return {kind::particle, i}; }
+};
+
+/// CSV history of chosen block nodes and particles: time, then per target its position,
+/// displacement and velocity (D components each), in columns named `<label>_x`, `<label>_ux`,
+/// `<label>_vx`, ... A particle's displacement is from where it was added (model::particle_x0).
 class point_monitor {
  public:
   point_monitor(const std::filesystem::path& path, std::vector<index> nodes,
                 std::vector<std::string> labels, int dim)
-      : nodes_(std::move(nodes)), csv_(path, columns(labels, dim, nodes_.size())), dim_(dim) {}
+      : point_monitor(targets_tag{}, path, as_nodes(nodes), std::move(labels), dim, std::nullopt) {}
   /// Continues the history in `path` from its first `keep` bytes (csv_writer's resume).
   point_monitor(const std::filesystem::path& path, std::vector<index> nodes,
                 std::vector<std::string> labels, int dim, std::uintmax_t keep)
-      : nodes_(std::move(nodes)),
-        csv_(path, columns(labels, dim, nodes_.size()), keep),
-        dim_(dim) {}
+      : point_monitor(targets_tag{}, path, as_nodes(nodes), std::move(labels), dim, keep) {}
+  /// A monitor of block nodes and particles (named, not a constructor overload: a braced list
+  /// of node indices would be ambiguous between the two vectors).
+  static point_monitor following(const std::filesystem::path& path,
+                                 std::vector<monitor_target> targets,
+                                 std::vector<std::string> labels, int dim,
+                                 std::optional<std::uintmax_t> keep = std::nullopt) {
+    return point_monitor(targets_tag{}, path, std::move(targets), std::move(labels), dim, keep);
+  }
   const csv_writer& csv() const { return csv_; }
 
   template <class Model>
   void operator()(const Model& m) {
     std::vector<double> row{m.time};
-    for (index n : nodes_) {
-      require(n >= 0 && n < m.blocks.nodes.size(), "point_monitor: node ", n, " does not exist (",
-              m.blocks.nodes.size(), " block nodes)");
-      const auto& x = m.blocks.nodes.x[n];
+    auto put = [&](const auto& x, const auto& x0, const auto& v) {
       for (int k = 0; k < dim_; ++k) row.push_back(x[k]);
-      for (int k = 0; k < dim_; ++k) row.push_back(x[k] - m.blocks.nodes.x0[n][k]);
-      for (int k = 0; k < dim_; ++k) row.push_back(m.blocks.nodes.v[n][k]);
+      for (int k = 0; k < dim_; ++k) row.push_back(x[k] - x0[k]);
+      for (int k = 0; k < dim_; ++k) row.push_back(v[k]);
+    };
+    for (const monitor_target& t : targets_) {
+      const index n = t.id;
+      if (t.what == monitor_target::kind::node) {
+        require(n >= 0 && n < m.blocks.nodes.size(), "point_monitor: node ", n, " does not exist (",
+                m.blocks.nodes.size(), " block nodes)");
+        put(m.blocks.nodes.x[n], m.blocks.nodes.x0[n], m.blocks.nodes.v[n]);
+      } else {
+        require(n >= 0 && n < m.particles.size(), "point_monitor: particle ", n,
+                " does not exist (", m.particles.size(), " particles)");
+        put(m.particles.x[n], m.particle_x0[n], m.particles.v[n]);
+      }
     }
     csv_.row(row);
   }
 
  private:
+  struct targets_tag {};
+  point_monitor(targets_tag, const std::filesystem::path& path, std::vector<monitor_target> targets,
+                const std::vector<std::string>& labels, int dim, std::optional<std::uintmax_t> keep)
+      : targets_(std::move(targets)),
+        csv_(keep ? csv_writer(path, columns(labels, dim, targets_.size()), *keep)
+                  : csv_writer(path, columns(labels, dim, targets_.size()))),
+        dim_(dim) {}
+  static std::vector<monitor_target> as_nodes(const std::vector<index>& nodes) {
+    std::vector<monitor_target> t;
+    for (index n : nodes) t.push_back(monitor_target::node(n));
+    return t;
+  }
   static std::vector<std::string> columns(const std::vector<std::string>& labels, int dim,
                                           std::size_t count) {
     require(labels.size() == count, "point_monitor: ", labels.size(), " labels for ", count,
@@ -156,7 +195,7 @@ class point_monitor {
         for (int k = 0; k < dim; ++k) c.push_back(l + "_" + q + axis[k]);
     return c;
   }
-  std::vector<index> nodes_;
+  std::vector<monitor_target> targets_;
   csv_writer csv_;
   int dim_;
 };
