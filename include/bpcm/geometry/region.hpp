@@ -1,8 +1,9 @@
 #pragma once
 /// \file
-/// Regions to fill with particles: a box (2D or 3D), a 2D polygon with holes, and a 3D closed
-/// triangle surface. Each answers its bounds, its measure (area or volume) and the signed
-/// distance of a point to its boundary (negative inside) with the direction that leads inward.
+/// Regions to fill with particles: a box (2D or 3D), a 2D polygon with holes, a 3D closed
+/// triangle surface, and the union of chosen cells of a simplex mesh (2D or 3D). Each answers its
+/// bounds, its measure (area or volume) and the signed distance of a point to its boundary
+/// (negative inside) with the direction that leads inward.
 
 #include <array>
 #include <cmath>
@@ -11,6 +12,7 @@
 
 #include "bpcm/core/aabb.hpp"
 #include "bpcm/core/error.hpp"
+#include "bpcm/core/mesh.hpp"
 #include "bpcm/core/types.hpp"
 #include "bpcm/geometry/distance.hpp"
 
@@ -153,6 +155,100 @@ struct surface_region {
     const bool in = contains(p);
     const double d = std::sqrt(best);
     Eigen::Vector3d dir = d > 0.0 ? Eigen::Vector3d((p - closest) / d) : Eigen::Vector3d::Zero();
+    if (in) dir = -dir;
+    return {in ? -d : d, dir};
+  }
+};
+
+/// The union of the cells of one region of a simplex mesh (tri3 in 2D, tet4 in 3D), such as a
+/// soil region drawn as a physical group in Gmsh (docs/examples/gmsh_slope.md). Its boundary is
+/// the cells' free facets (free_facets, core/mesh.hpp): edges in 2D, a closed triangle surface
+/// in 3D. Inside is decided by the parity of boundary crossings; distances scan every boundary
+/// facet (O(facets), as surface_region), so the region suits a mesh drawn to outline a region,
+/// not a fine one.
+template <int D>
+struct simplex_region {
+  std::vector<vec<D>> vertices;
+  std::vector<std::array<index, D>> facets;  ///< boundary edges (2D) or triangles (3D)
+  double volume = 0.0;                       ///< area (2D) or volume (3D) of the cells
+
+  /// The cells of `mesh` whose region is `region`; fails when there are none.
+  static simplex_region of(const simplex_mesh<D>& mesh, int region) {
+    std::vector<std::array<index, D + 1>> cells;
+    simplex_region r;
+    r.vertices = mesh.nodes;
+    for (index c = 0; c < static_cast<index>(mesh.cells.size()); ++c) {
+      if (mesh.region(c) != region) continue;
+      cells.push_back(mesh.cells[c]);
+      const auto& n = mesh.cells[c];
+      if constexpr (D == 2) {
+        const vec<2> a = mesh.nodes[n[1]] - mesh.nodes[n[0]],
+                     b = mesh.nodes[n[2]] - mesh.nodes[n[0]];
+        r.volume += 0.5 * std::abs(a.x() * b.y() - a.y() * b.x());
+      } else {
+        r.volume += std::abs((mesh.nodes[n[1]] - mesh.nodes[n[0]])
+                                 .cross(mesh.nodes[n[2]] - mesh.nodes[n[0]])
+                                 .dot(mesh.nodes[n[3]] - mesh.nodes[n[0]])) /
+                    6.0;
+      }
+    }
+    require(!cells.empty(), "simplex region: the mesh has no cell in region ", region);
+    for (const auto& f : free_facets<D>(mesh.nodes, cells)) r.facets.push_back(f.nodes);
+    return r;
+  }
+
+  aabb<D> bounds() const {
+    aabb<D> b;
+    for (const auto& f : facets)
+      for (index n : f) b.expand(vertices[n]);
+    return b;
+  }
+  double measure() const { return volume; }
+  bool contains(const vec<D>& p) const {
+    bool in = false;
+    if constexpr (D == 2) {
+      // Crossing number along +x, edge by edge (the edges need not be chained into rings).
+      for (const auto& f : facets) {
+        const vec<2>& a = vertices[f[0]];
+        const vec<2>& b = vertices[f[1]];
+        if ((a.y() > p.y()) != (b.y() > p.y()) &&
+            p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+          in = !in;
+      }
+    } else {
+      // As surface_region: a ray along a fixed, irrational direction.
+      const vec<3> dir = vec<3>(1.0, 0.5772156649, 0.3183098862).normalized();
+      for (const auto& t : facets) {
+        const vec<3> a = vertices[t[0]], e1 = vertices[t[1]] - a, e2 = vertices[t[2]] - a;
+        const vec<3> h = dir.cross(e2);
+        const double det = e1.dot(h);
+        if (std::abs(det) < 1e-300) continue;
+        const vec<3> s = p - a;
+        const double u = s.dot(h) / det;
+        if (u < 0.0 || u > 1.0) continue;
+        const vec<3> q = s.cross(e1);
+        const double v = dir.dot(q) / det;
+        if (v < 0.0 || u + v > 1.0) continue;
+        if (e2.dot(q) / det > 0.0) in = !in;
+      }
+    }
+    return in;
+  }
+  boundary_distance<D> distance(const vec<D>& p) const {
+    double best = std::numeric_limits<double>::infinity();
+    vec<D> closest = p;
+    for (const auto& f : facets) {
+      vec<D> c;
+      if constexpr (D == 2)
+        c = closest_on_segment<2>(p, vertices[f[0]], vertices[f[1]]);
+      else
+        c = closest_on_triangle(p, vertices[f[0]], vertices[f[1]], vertices[f[2]]);
+      const double d = (p - c).squaredNorm();
+      if (d < best) best = d, closest = c;
+    }
+    const bool in = contains(p);
+    const double d = std::sqrt(best);
+    vec<D> dir = d > 0.0 ? vec<D>((p - closest) / d) : vec<D>(vec<D>::Zero());
     if (in) dir = -dir;
     return {in ? -d : d, dir};
   }

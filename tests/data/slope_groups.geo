@@ -1,0 +1,43 @@
+// A tiny slope scene for examples/scenes/gmsh_scene.hpp (tests/io/test_gmsh_scene.cpp): a 4 m x
+// 1 m bed, a 1 m rock square on it, a 2 m x 1 m soil region on it, a monitor point in each.
+// Mesh: gmsh -2 -format msh41 slope_groups.geo -o slope_groups.msh
+lc = 0.5;
+Point(1) = {0, 0, 0, lc};
+Point(2) = {4, 0, 0, lc};
+Point(3) = {4, 1, 0, lc};
+Point(4) = {2, 1, 0, lc};
+Point(5) = {1.5, 1, 0, lc};
+Point(6) = {0.5, 1, 0, lc};
+Point(7) = {0, 1, 0, lc};
+Point(8) = {1.5, 2, 0, lc};
+Point(9) = {0.5, 2, 0, lc};
+Point(10) = {4, 2, 0, lc};
+Point(11) = {2, 2, 0, lc};
+Line(1) = {1, 2};
+Line(2) = {2, 3};
+Line(3) = {3, 4};
+Line(4) = {4, 5};
+Line(5) = {5, 6};
+Line(6) = {6, 7};
+Line(7) = {7, 1};
+Line(8) = {5, 8};
+Line(9) = {8, 9};
+Line(10) = {9, 6};
+Line(11) = {3, 10};
+Line(12) = {10, 11};
+Line(13) = {11, 4};
+Curve Loop(1) = {1, 2, 3, 4, 5, 6, 7};
+Plane Surface(1) = {1};
+Curve Loop(2) = {-5, 8, 9, 10};
+Plane Surface(2) = {2};
+Curve Loop(3) = {-3, 11, 12, 13};
+Plane Surface(3) = {3};
+Point(12) = {1, 1.5, 0, lc};
+Point{12} In Surface{2};
+Point(13) = {3, 1.5, 0, lc};
+Point{13} In Surface{3};
+Physical Surface("bed:granite") = {1};
+Physical Surface("rock:granite") = {2};
+Physical Surface("soil:sand") = {3};
+Physical Point("monitor:R") = {12};
+Physical Point("monitor:S") = {13};
