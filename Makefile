@@ -10,10 +10,11 @@ FUZZ  ?= build/fuzz
 ASAN_OPT ?= -O1
 # Seconds of each bounded libFuzzer run (three readers: Gmsh, LAMMPS data, checkpoint).
 FUZZ_SECONDS ?= 45
-# clang and libclang-rt-14-dev (libclang_rt.fuzzer) are for the fuzz targets of test-fuzz.
+# clang and libclang-rt-14-dev (libclang_rt.fuzzer) are for the fuzz targets of test-fuzz; gmsh
+# meshes examples/gmsh_slope/slope.geo (and the io tests' fresh meshes).
 DEB_PACKAGES := cmake g++ make libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev doctest-dev \
                 libcli11-dev libbenchmark-dev python3 python3-matplotlib python3-numpy python3-meshio \
-                clang libclang-rt-14-dev
+                clang libclang-rt-14-dev gmsh
 
 .PHONY: deps configure build demo test test-quick test-release test-asan test-fuzz bench format \
         clean
