@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
                      " [--mesh FILE.msh] [--materials FILE] [--time SECONDS] [--out DIR]"
                      " [--frames N] [--threads N] [--no-plots] [--seed N]"
                      " [--particles-per-block N] [--block-penalty K] [--settle SECONDS]"
-                     " [--max-particles N]");
+                     " [--max-particles N] [--node-substeps N]");
     c.option("--mesh", [&](const std::string& v) { mesh = v; });
     c.option("--materials", [&](const std::string& v) { materials_file = v; });
     c.option("--time", [&](const std::string& v) { t_end = c.positive("--time", v); });
@@ -72,6 +72,10 @@ int main(int argc, char** argv) {
     c.option("--settle", [&](const std::string& v) {
       settle = c.number("--settle", v);
       bpcm::require(settle >= 0.0, program, ": --settle must be >= 0, got ", v);
+    });
+    c.option("--node-substeps", [&](const std::string& v) {
+      o.node_substeps =
+          static_cast<int>(c.integer("--node-substeps", v, 0, bpcm::max_node_substeps));
     });
     c.parse(argc, argv);
 #if defined(_OPENMP)
