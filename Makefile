@@ -10,22 +10,31 @@ FUZZ  ?= build/fuzz
 ASAN_OPT ?= -O1
 # Seconds of each bounded libFuzzer run (three readers: Gmsh, LAMMPS data, checkpoint).
 FUZZ_SECONDS ?= 45
-# clang and libclang-rt-14-dev (libclang_rt.fuzzer) are for the fuzz targets of test-fuzz; gmsh
-# meshes examples/gmsh_slope/slope.geo (and the io tests' fresh meshes).
+# clang and libclang-rt-14-dev (libclang_rt.fuzzer) are for the fuzz targets of test-fuzz.
 DEB_PACKAGES := cmake g++ make libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev doctest-dev \
                 libcli11-dev libbenchmark-dev python3 python3-matplotlib python3-numpy python3-meshio \
-                clang libclang-rt-14-dev gmsh
+                clang libclang-rt-14-dev
+# What the tests need beyond that, and the demo does not: gmsh (about 190 MB installed) meshes
+# examples/gmsh_slope/slope.geo and the io tests' fresh meshes. CMake looks for it again at
+# every configure while it is missing, so a build folder configured by `make demo` finds it.
+TEST_PACKAGES := gmsh
 
-.PHONY: deps configure build demo test test-quick test-release test-asan test-fuzz bench format \
+.PHONY: deps deps-test configure build demo test test-quick test-release test-asan test-fuzz bench format \
         clean
 
-# Installs only the Debian packages that are missing (needs root on a fresh machine).
+# Installs only the Debian packages that are missing (needs root on a fresh machine); the test
+# targets add TEST_PACKAGES.
 deps:
-	@missing=$$(for p in $(DEB_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
+	@missing=$$(for p in $(PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
 	if [ -n "$$missing" ]; then \
 	  echo "installing: $$missing"; \
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
 	fi
+
+PACKAGES ?= $(DEB_PACKAGES)
+
+deps-test:
+	@$(MAKE) --no-print-directory deps PACKAGES="$(DEB_PACKAGES) $(TEST_PACKAGES)"
 
 configure: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
@@ -44,7 +53,7 @@ test: test-release test-asan test-fuzz
 # stages). Builds what the tests run (the target bpcm_test_programs), not benchmarks.
 test-quick: test-release
 
-test-release: configure
+test-release: deps-test configure
 	cmake --build $(BUILD) -j $(JOBS) --target bpcm_test_programs
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
