@@ -34,6 +34,23 @@ inline void adopt_checkpoint_scene(options& o, const std::string& program) {
   o.dim = dim;
 }
 
+/// Declares on `c` the options of a landslide run that every landslide example shares:
+/// `[--out DIR] [--frames N] [--threads N] [--no-plots] [--node-substeps N]`.
+inline void add_run_options(examples::command_line& c, options& o) {
+  c.option("--out", [&](const std::string& v) { o.out = v; });
+  c.option("--frames", [&](const std::string& v) {
+    o.frames = static_cast<int>(c.integer("--frames", v, 1, 100000));
+  });
+  c.option("--threads", [&](const std::string& v) {
+    o.threads = static_cast<int>(c.integer("--threads", v, 1, 1024));
+  });
+  c.flag("--no-plots", [&] { o.plots = false; });
+  c.option("--node-substeps", [&](const std::string& v) {
+    o.node_substeps = static_cast<int>(c.integer("--node-substeps", v, 0, bpcm::max_node_substeps));
+    o.node_substeps_given = true;
+  });
+}
+
 /// Parses `[--scale small|paper] [--time S] [--out DIR] [--frames N] [--threads N]
 /// [--no-plots] [--node-substeps N] [--checkpoint-every S] [--restart FILE]`, if `with_dim`
 /// `[--dim 2|3]`, and if `with_clusters` `[--min-radius-ratio R]`; with --restart the scene
@@ -53,14 +70,7 @@ inline options parse(const std::string& program, int argc, char** argv, bool wit
     o.scale_given = true;
   });
   c.option("--time", [&](const std::string& v) { o.time = c.positive("--time", v); });
-  c.option("--out", [&](const std::string& v) { o.out = v; });
-  c.option("--frames", [&](const std::string& v) {
-    o.frames = static_cast<int>(c.integer("--frames", v, 1, 100000));
-  });
-  c.option("--threads", [&](const std::string& v) {
-    o.threads = static_cast<int>(c.integer("--threads", v, 1, 1024));
-  });
-  c.flag("--no-plots", [&] { o.plots = false; });
+  add_run_options(c, o);
   if (with_dim)
     c.option("--dim", [&](const std::string& v) {
       o.dim = static_cast<int>(c.integer("--dim", v, 2, 3));
@@ -73,10 +83,6 @@ inline options parse(const std::string& program, int argc, char** argv, bool wit
                     ": --min-radius-ratio must lie in [0, 1), got ", v);
       o.min_radius_ratio_given = true;
     });
-  c.option("--node-substeps", [&](const std::string& v) {
-    o.node_substeps = static_cast<int>(c.integer("--node-substeps", v, 0, bpcm::max_node_substeps));
-    o.node_substeps_given = true;
-  });
   o.restart.add_to(c);
   c.parse(argc, argv);
   if (o.restart.restarting()) adopt_checkpoint_scene(o, program);

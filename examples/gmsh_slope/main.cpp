@@ -23,7 +23,7 @@
 #endif
 
 #include "bpcm/io/gmsh_reader.hpp"
-#include "cli.hpp"
+#include "landslide_cli.hpp"
 #include "scenes/gmsh_scene.hpp"
 
 // The mesh the build made from slope.geo (CMakeLists.txt; empty when gmsh was not found).
@@ -50,14 +50,7 @@ int main(int argc, char** argv) {
     c.option("--mesh", [&](const std::string& v) { mesh = v; });
     c.option("--materials", [&](const std::string& v) { materials_file = v; });
     c.option("--time", [&](const std::string& v) { t_end = c.positive("--time", v); });
-    c.option("--out", [&](const std::string& v) { o.out = v; });
-    c.option("--frames", [&](const std::string& v) {
-      o.frames = static_cast<int>(c.integer("--frames", v, 1, 100000));
-    });
-    c.option("--threads", [&](const std::string& v) {
-      o.threads = static_cast<int>(c.integer("--threads", v, 1, 1024));
-    });
-    c.flag("--no-plots", [&] { o.plots = false; });
+    landslide::add_run_options(c, o);
     c.option("--seed", [&](const std::string& v) {
       so.seed = static_cast<std::uint64_t>(c.integer("--seed", v, 0, 1LL << 53));
     });
@@ -72,10 +65,6 @@ int main(int argc, char** argv) {
     c.option("--settle", [&](const std::string& v) {
       settle = c.number("--settle", v);
       bpcm::require(settle >= 0.0, program, ": --settle must be >= 0, got ", v);
-    });
-    c.option("--node-substeps", [&](const std::string& v) {
-      o.node_substeps =
-          static_cast<int>(c.integer("--node-substeps", v, 0, bpcm::max_node_substeps));
     });
     c.parse(argc, argv);
 #if defined(_OPENMP)

@@ -25,13 +25,7 @@
 namespace bedding {
 
 template <int D>
-struct config {
-  static constexpr int dim = D;
-  using element = std::conditional_t<D == 2, bpcm::tri3, bpcm::tet4>;
-  using block_law = bpcm::mohr_coulomb_softening;
-  using contact_law = bpcm::brittle_mohr_coulomb;
-  using generation = bpcm::random_cluster;
-};
+using config = landslide::breaking_rock_config<D>;
 template <int D>
 using model = bpcm::model<config<D>>;
 

@@ -14,16 +14,20 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
+#include "bpcm/block.hpp"
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/mesh.hpp"
 #include "bpcm/io/checkpoint.hpp"
+#include "bpcm/law.hpp"
 #include "bpcm/mesh/structured.hpp"
 #include "bpcm/observe/every.hpp"
 #include "bpcm/observe/frames.hpp"
 #include "bpcm/observe/monitors.hpp"
 #include "bpcm/observe/progress.hpp"
+#include "bpcm/solve/model.hpp"
 // Relative: the tests include this header too, without the examples' include path. The
 // command line (CLI11) is in landslide_cli.hpp, for the two programs alone.
 #include "../common/restart.hpp"
@@ -34,6 +38,18 @@
 #endif
 
 namespace landslide {
+
+/// The model of a rock slope that breaks (the bedding slope, a Gmsh slope): strain-softening
+/// Mohr–Coulomb blocks (Eqs. 12–14), brittle Mohr–Coulomb contacts (Eqs. 15–21), a failed
+/// element replaced by a random cluster (Eqs. 22–23).
+template <int D>
+struct breaking_rock_config {
+  static constexpr int dim = D;
+  using element = std::conditional_t<D == 2, bpcm::tri3, bpcm::tet4>;
+  using block_law = bpcm::mohr_coulomb_softening;
+  using contact_law = bpcm::brittle_mohr_coulomb;
+  using generation = bpcm::random_cluster;
+};
 
 /// Dissipation of the landslide examples (docs/examples/rsa_slope.md, "Dissipation"), the same in
 /// both. Contacts: a normal coefficient of restitution, the quantity rockfall impact tests
