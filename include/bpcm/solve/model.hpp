@@ -26,6 +26,8 @@
 ///     `strength_exhausted`: cohesion or tensile strength at zero) declares failed is deleted and
 ///     the generation policy puts particles in its place (couple/replacement.hpp); their first
 ///     contacts inherit the element's strength and its stress (Eq. 30).
+/// With settings.node_substeps ≠ 1 the block nodes take several substeps of steps 2–3 per step
+/// of the particles (multi_rate_step, docs/conventions.md "Multi-rate stepping").
 /// Every loop runs in a fixed order, so a run is bit-identical when repeated with the same seed.
 
 #include <algorithm>
