@@ -161,20 +161,25 @@ struct monitor_point {
 /// With `resumed` (the extras of the checkpoint `m` was restored from) the frame series, the
 /// monitors and the bond count continue those of the run that wrote it. Returns the mass
 /// before and after.
-/// An observer that prints the time-step report (model::last_step_report) when another class of
-/// entity comes to set the step than the one that set it before, or the multi-rate split changes.
+/// An observer that prints the time-step report (model::last_step_report) when the multi-rate
+/// split changes, or when another class of entity comes to set the step and the step moved by
+/// more than a tenth since the report last printed (a step that only changes hands between
+/// particle and particle–block contacts of about equal limits is not news).
 struct step_class_watch {
   bpcm::step_class last;
   int last_substeps = 1;
+  double last_step = 0.0;
   long long seen = -1;
   template <class Model>
   void operator()(const Model& m) {
     if (m.step_estimates() == seen) return;
     seen = m.step_estimates();
     const bpcm::time_step_report& r = m.last_step_report();
-    if (r.governing == last && r.substeps == last_substeps) return;
+    const bool moved = !(std::abs(r.time_step - last_step) <= 0.1 * last_step);
+    if (r.substeps == last_substeps && (r.governing == last || !moved)) return;
     last = r.governing;
     last_substeps = r.substeps;
+    last_step = r.time_step;
     std::printf("t=%.6g s: %s", m.time, r.to_string().c_str());
   }
 };
@@ -241,10 +246,11 @@ std::pair<double, double> run(Model& m, const std::string& name, const options& 
   auto show_progress = [&](const Model& s) {
     report(bar, s.time, t_end, s.step_count, static_cast<long long>(s.particles.size()));
   };
-  // The time-step report at the start, and again whenever another class sets the step.
+  // The time-step report at the start, and again when the split or the governing class changes
+  // (step_class_watch).
   const bpcm::time_step_report start = m.step_report();
   std::printf("%s", start.to_string().c_str());
-  step_class_watch watch{start.governing, start.substeps};
+  step_class_watch watch{start.governing, start.substeps, start.time_step};
   // The checkpoint observer comes last: it saves the cursors of this step's outputs.
   const long long steps0 = m.step_count, broad0 = m.particle_broad_phase_runs();
   const double time0 = m.time;
