@@ -293,8 +293,11 @@ class energy_budget {
     const auto& el = m.blocks.elements;
     const vec<D> g = m.gravity();
     const double kick = 0.5 * (dt_old + dt);
-    std::vector<vec<D>> internal(static_cast<std::size_t>(n.size()), vec<D>::Zero());
-    std::vector<vec<D>> viscous(static_cast<std::size_t>(n.size()), vec<D>::Zero());
+    // Scratch kept between calls: at n substeps a step calls this n times.
+    std::vector<vec<D>>& internal = internal_scratch_;
+    std::vector<vec<D>>& viscous = viscous_scratch_;
+    internal.assign(static_cast<std::size_t>(n.size()), vec<D>::Zero());
+    viscous.assign(static_cast<std::size_t>(n.size()), vec<D>::Zero());
     for (index e = 0; e < el.size(); ++e) {
       if (!alive_[e]) continue;
       typename E::coordinates x;
@@ -373,7 +376,8 @@ class energy_budget {
   bool started_ = false;
   double scale_ = 0.0, preload0_ = 0.0, dt_ = 0.0;
   double node_dt_ = 0.0;  // the block nodes' last step (Δt at one rate)
-  int node_calls_ = 0;    // node_substep calls since the last operator()
+  mutable std::vector<vec<D>> internal_scratch_, viscous_scratch_;  // add_node_work's
+  int node_calls_ = 0;  // node_substep calls since the last operator()
   energy_row row_{}, first_{};
   // Of the previous call: node positions, velocities, masses and support masks, live elements,
   // particle velocities (their count is the particles that existed), replacement records.

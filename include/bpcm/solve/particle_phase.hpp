@@ -207,7 +207,7 @@ class particle_phase {
   template <class Damp, class Screen = no_contact_screen>
   void forces(particle_scene<D> s, const vec<D>& gravity, double dt, const Damp& damp,
               const Screen& screen = Screen{}) {
-    forces_at_rates(s, gravity, dt, dt, damp, screen);
+    all_forces(s, gravity, dt, dt, damp, screen, block_pass::one_rate);
   }
 
   /// forces() with the particle–block contacts' increments taken over `block_dt`, the block
@@ -216,13 +216,7 @@ class particle_phase {
   template <class Damp, class Screen = no_contact_screen>
   void forces_at_rates(particle_scene<D> s, const vec<D>& gravity, double dt, double block_dt,
                        const Damp& damp, const Screen& screen = Screen{}) {
-    if (skin.needs_rebuild(s.particles.x, s.nodes.x)) rebuild(s);
-    detect_blocks(s);
-    pair_forces(s, gravity, dt, damp, screen);
-    evaluate_block_contacts(s, block_dt, dt, damp, screen);
-    apply_block_forces(s, true);
-    detected_ = true;
-    ++version_;
+    all_forces(s, gravity, dt, block_dt, damp, screen, block_pass::step_start);
   }
 
   /// A block-node substep h of a multi-rate step (solve/model.hpp): the particle–block contacts
@@ -232,7 +226,7 @@ class particle_phase {
   /// contact point) is that of the detection, as between two detections at one rate.
   template <class Damp>
   void block_substep(particle_scene<D> s, double h, const Damp& damp) {
-    evaluate_block_contacts(s, h, h, damp, no_contact_screen{}, true);
+    evaluate_block_contacts(s, h, h, damp, no_contact_screen{}, block_pass::substep);
     apply_block_forces(s, false);
     ++version_;
   }
@@ -824,15 +818,32 @@ class particle_phase {
     r_step_.assign(s.particles.r.begin(), s.particles.r.end());
   }
 
+  /// Which evaluation of the particle–block contacts: a step at one rate, the start of a
+  /// multi-rate step, or one of its block substeps (solve/model.hpp).
+  enum class block_pass { one_rate, step_start, substep };
+
+  template <class Damp, class Screen>
+  void all_forces(particle_scene<D> s, const vec<D>& gravity, double dt, double block_dt,
+                  const Damp& damp, const Screen& screen, block_pass pass) {
+    if (skin.needs_rebuild(s.particles.x, s.nodes.x)) rebuild(s);
+    detect_blocks(s);
+    pair_forces(s, gravity, dt, damp, screen);
+    evaluate_block_contacts(s, block_dt, dt, damp, screen, pass);
+    apply_block_forces(s, true);
+    detected_ = true;
+    ++version_;
+  }
+
   /// Particle–block contacts: kinematics and law for every contact over `dt` (threads); their
   /// forces and torques are added after the pairs by apply_block_forces, and the reactions on the
   /// block nodes (one pass in contact order, so every sum has a fixed order).
   template <class Damp, class Screen>
   void evaluate_block_contacts(particle_scene<D> s, double block_dt, double dt, const Damp& damp,
-                               const Screen& screen, bool substep = false) {
+                               const Screen& screen, block_pass pass) {
     const auto nc = static_cast<std::ptrdiff_t>(block_contacts_.size());
     block_force_.resize(block_contacts_.size());
-    if (!substep) {
+    const bool substep = pass == block_pass::substep;
+    if (pass == block_pass::step_start) {
       block_prescribed_.resize(block_contacts_.size());
       for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
         const active_contact<D>& c = block_contacts_[i];
@@ -845,7 +856,8 @@ class particle_phase {
     for (std::ptrdiff_t i = 0; i < nc; ++i) {
       // A contact on prescribed nodes only has no substeps: its nodes' motion is given, so it
       // advances at the particles' rate and keeps its force over the substeps.
-      const bool prescribed = block_prescribed_[static_cast<std::size_t>(i)] != 0;
+      const bool prescribed =
+          pass != block_pass::one_rate && block_prescribed_[static_cast<std::size_t>(i)] != 0;
       if (substep && prescribed) continue;
       const double dt_i = prescribed ? dt : block_dt;
       const active_contact<D>& c = block_contacts_[static_cast<std::size_t>(i)];
