@@ -4,6 +4,23 @@
 # checkpoint/restart (restart.hpp); examples/scenes/ the scenes that tests check too (the target
 # bpcm_scenes, top-level CMakeLists.txt).
 link_libraries(bpcm_scenes CLI11::CLI11)
+
+# One example program, `name`, from the main.cpp of the calling folder: the library and the
+# warnings; SCRIPTS passes the scripts folder (BPCM_SCRIPTS_DIR, for the PNG plots), OPENMP links
+# OpenMP when it was found (--threads).
+function(bpcm_example name)
+  cmake_parse_arguments(arg "SCRIPTS;OPENMP" "" "" ${ARGN})
+  add_executable(${name} main.cpp)
+  target_link_libraries(${name} PRIVATE bpcm::bpcm)
+  target_compile_options(${name} PRIVATE ${bpcm_warnings})
+  if(arg_SCRIPTS)
+    target_compile_definitions(${name} PRIVATE BPCM_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+  endif()
+  if(arg_OPENMP AND OpenMP_CXX_FOUND)
+    target_link_libraries(${name} PRIVATE OpenMP::OpenMP_CXX)
+  endif()
+endfunction()
+
 file(GLOB example_dirs CONFIGURE_DEPENDS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*
      ${CMAKE_CURRENT_SOURCE_DIR}/paper/*)
 foreach(dir IN LISTS example_dirs)

@@ -1,6 +1,4 @@
-add_executable(bedding_energy main.cpp)
-target_link_libraries(bedding_energy PRIVATE bpcm::bpcm)
-target_compile_options(bedding_energy PRIVATE ${bpcm_warnings})
+bpcm_example(bedding_energy)
 
 # A short run writes the budget and ends with its closing line; an unknown option exits 2.
 if(BPCM_BUILD_TESTS)

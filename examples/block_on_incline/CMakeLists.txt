@@ -1,6 +1,4 @@
-add_executable(block_on_incline main.cpp)
-target_link_libraries(block_on_incline PRIVATE bpcm::bpcm)
-target_compile_options(block_on_incline PRIVATE ${bpcm_warnings})
+bpcm_example(block_on_incline)
 
 # The command-line contract: the last line is s=<metres>. θ = 30°, φj = 20°, no cohesion, 0.5 s:
 # the block slides by ½ g (sin30° − cos30° tan20°)·0.25 = 0.2264 m (within 1 %: 0.224–0.229);

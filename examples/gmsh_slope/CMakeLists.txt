@@ -1,10 +1,4 @@
-add_executable(gmsh_slope main.cpp)
-target_link_libraries(gmsh_slope PRIVATE bpcm::bpcm)
-target_compile_options(gmsh_slope PRIVATE ${bpcm_warnings})
-target_compile_definitions(gmsh_slope PRIVATE BPCM_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
-if(OpenMP_CXX_FOUND)
-  target_link_libraries(gmsh_slope PRIVATE OpenMP::OpenMP_CXX)
-endif()
+bpcm_example(gmsh_slope SCRIPTS OPENMP)
 
 # --help exits 0 with the synopsis; a bad option exits 2 naming it.
 if(BPCM_BUILD_TESTS)

@@ -1,10 +1,4 @@
-add_executable(bedding_slope main.cpp)
-target_link_libraries(bedding_slope PRIVATE bpcm::bpcm)
-target_compile_options(bedding_slope PRIVATE ${bpcm_warnings})
-target_compile_definitions(bedding_slope PRIVATE BPCM_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
-if(OpenMP_CXX_FOUND)
-  target_link_libraries(bedding_slope PRIVATE OpenMP::OpenMP_CXX)
-endif()
+bpcm_example(bedding_slope SCRIPTS OPENMP)
 
 # The command-line contract on short runs without plots: the closing line, 2D and 3D; an
 # unknown option exits 2 with a bpcm: message. (Replacement, mass and repeatability are checked

@@ -1,10 +1,4 @@
-add_executable(rsa_slope main.cpp)
-target_link_libraries(rsa_slope PRIVATE bpcm::bpcm)
-target_compile_options(rsa_slope PRIVATE ${bpcm_warnings})
-target_compile_definitions(rsa_slope PRIVATE BPCM_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
-if(OpenMP_CXX_FOUND)
-  target_link_libraries(rsa_slope PRIVATE OpenMP::OpenMP_CXX)
-endif()
+bpcm_example(rsa_slope SCRIPTS OPENMP)
 
 # The command-line contract on a short run (0.05 s of the small case, no plots): frames written,
 # mass kept to round-off (no replacement here), the closing line; an unknown option exits 2.

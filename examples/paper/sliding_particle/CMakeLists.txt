@@ -1,6 +1,4 @@
-add_executable(sliding_particle main.cpp)
-target_link_libraries(sliding_particle PRIVATE bpcm::bpcm)
-target_compile_options(sliding_particle PRIVATE ${bpcm_warnings})
+bpcm_example(sliding_particle)
 target_compile_definitions(sliding_particle PRIVATE
   BPCM_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_sliding.py")
 

@@ -1,11 +1,4 @@
-add_executable(uniaxial_compression main.cpp)
-target_link_libraries(uniaxial_compression PRIVATE bpcm::bpcm)
-target_compile_options(uniaxial_compression PRIVATE ${bpcm_warnings})
-target_compile_definitions(uniaxial_compression PRIVATE
-  BPCM_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
-if(OpenMP_CXX_FOUND)
-  target_link_libraries(uniaxial_compression PRIVATE OpenMP::OpenMP_CXX)
-endif()
+bpcm_example(uniaxial_compression SCRIPTS OPENMP)
 
 # The command-line contract: a small run (single-particle replacement by default) ends with
 # `peak_stress=<Pa>` near 14.5 MPa, and an unknown option or replacement is rejected with a bpcm:
