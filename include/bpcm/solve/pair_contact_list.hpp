@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <vector>
 
 #include "bpcm/core/dimension.hpp"
@@ -105,23 +106,40 @@ struct pair_contact_list {
     shares.assign(share_target.size(), share{});
   }
 
-  /// Chunks and the share slots of the cross pairs (see `slot`).
-  void index_by_chunk(std::size_t particles, std::size_t particles_per_chunk) {
+  /// Chunks and the share slots of the cross pairs (see `slot`). `ids` (ascending, one per
+  /// particle) is the particles' numbering in a larger scene of which the store holds a subset
+  /// (a rank's share, mpi/distributed_dem.hpp); the chunks are then those of the larger scene
+  /// that have particles here, so every pair is internal or cross as it is there. Empty: the
+  /// particles' own indices.
+  void index_by_chunk(std::size_t particles, std::size_t particles_per_chunk,
+                      std::span<const index> ids = {}) {
     require(particles_per_chunk > 0, "particles per chunk must be positive, got ",
             particles_per_chunk);
+    require(ids.empty() || ids.size() == particles, "index_by_chunk: ", ids.size(), " ids for ",
+            particles, " particles");
     const std::size_t n = size();
-    const std::size_t chunks =
-        std::max<std::size_t>(1, (particles + particles_per_chunk - 1) / particles_per_chunk);
-    chunk_begin.assign(1, 0);
-    for (std::size_t c = 1; c < chunks; ++c) {
-      const auto first = static_cast<index>(c * particles_per_chunk);
-      chunk_begin.push_back(
-          static_cast<std::size_t>(std::lower_bound(a.begin(), a.end(), first) - a.begin()));
+    // chunk_of_[i]: the chunk of particle i, counting only the chunks that have particles.
+    chunk_of_.resize(particles);
+    std::size_t chunks = 0;
+    for (std::size_t i = 0, key = 0; i < particles; ++i) {
+      const std::size_t k =
+          static_cast<std::size_t>(ids.empty() ? index(i) : ids[i]) / particles_per_chunk;
+      require(ids.empty() || i == 0 || ids[i] > ids[i - 1],
+              "index_by_chunk: particle ids must ascend, got ", ids.empty() ? 0 : ids[i], " after ",
+              i == 0 || ids.empty() ? 0 : ids[i - 1]);
+      if (i == 0 || k != key) ++chunks, key = k;
+      chunk_of_[i] = chunks - 1;
     }
+    chunks = std::max<std::size_t>(chunks, 1);
+    chunk_begin.assign(1, 0);
+    for (std::size_t i = 1, c = 1; i < particles; ++i)
+      if (chunk_of_[i] == c) {
+        chunk_begin.push_back(static_cast<std::size_t>(
+            std::lower_bound(a.begin(), a.end(), static_cast<index>(i)) - a.begin()));
+        ++c;
+      }
     chunk_begin.push_back(n);
-    const auto chunk_of = [particles_per_chunk](index i) {
-      return static_cast<std::size_t>(i) / particles_per_chunk;
-    };
+    const auto chunk_of = [this](index i) { return chunk_of_[static_cast<std::size_t>(i)]; };
     share_begin.assign(chunks + 1, 0);
     for (std::size_t k = 0; k < n; ++k)
       if (chunk_of(b[k]) != chunk_of(a[k])) ++share_begin[chunk_of(b[k]) + 1];
@@ -142,6 +160,7 @@ struct pair_contact_list {
 
  private:
   std::vector<std::size_t> fill_;
+  std::vector<std::size_t> chunk_of_;
 };
 
 }  // namespace bpcm

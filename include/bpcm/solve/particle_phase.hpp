@@ -100,6 +100,11 @@ class particle_phase {
   /// does not depend on the thread count, so neither do the results; another value reorders
   /// some force sums (round-off only).
   std::size_t particles_per_chunk = 2048;
+  /// When the store holds part of a larger scene (a rank's particles and their ghosts,
+  /// mpi/distributed_dem.hpp): every particle's index in that scene, ascending. The chunks are
+  /// then the larger scene's, so every force sum has the order it has there. Empty: the store
+  /// is the whole scene.
+  std::vector<index> scene_ids;
 
   explicit particle_phase(BroadPhase b = BroadPhase{}) : broad(b) {}
 
@@ -666,7 +671,7 @@ class particle_phase {
     }
     waiting_.clear();
     std::swap(pairs_, spare_);
-    pairs_.index_by_chunk(static_cast<std::size_t>(ps.size()), particles_per_chunk);
+    pairs_.index_by_chunk(static_cast<std::size_t>(ps.size()), particles_per_chunk, scene_ids);
     pairs_.reset_step_arrays();
     ++rebuilds_;
   }
