@@ -9,6 +9,7 @@ option(BPCM_BUILD_TESTS "Build the bpcm tests" ${bpcm_is_top})
 option(BPCM_BUILD_BENCHMARKS "Build the bpcm benchmarks" ${bpcm_is_top})
 option(BPCM_BUILD_EXAMPLES "Build the bpcm examples" ${bpcm_is_top})
 option(BPCM_WITH_CGAL "Provide the optional bpcm::cgal target" ON)
+option(BPCM_WITH_MPI "Provide the optional bpcm::mpi target (domain decomposition over MPI)" ON)
 option(BPCM_SANITIZE "Build tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 include(GNUInstallDirs)
@@ -37,7 +38,23 @@ if(BPCM_WITH_CGAL)
   endif()
 endif()
 
-# ---- install and export: find_package(bpcm CONFIG REQUIRED [COMPONENTS cgal]) ----
+# MPI (Debian's libopenmpi-dev): the decomposed engine of include/bpcm/mpi/ (docs/mpi.md). The
+# library itself stays header-only and builds without it.
+if(BPCM_WITH_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+  if(MPI_CXX_FOUND)
+    add_library(bpcm_mpi INTERFACE)
+    add_library(bpcm::mpi ALIAS bpcm_mpi)
+    set_target_properties(bpcm_mpi PROPERTIES EXPORT_NAME mpi)
+    target_link_libraries(bpcm_mpi INTERFACE bpcm MPI::MPI_CXX)
+    target_compile_definitions(bpcm_mpi INTERFACE BPCM_HAS_MPI=1)
+    list(APPEND bpcm_targets bpcm_mpi)
+  else()
+    message(STATUS "bpcm: MPI not found, the bpcm::mpi component is not provided")
+  endif()
+endif()
+
+# ---- install and export: find_package(bpcm CONFIG REQUIRED [COMPONENTS cgal mpi]) ----
 include(CMakePackageConfigHelpers)
 install(TARGETS ${bpcm_targets} EXPORT bpcmTargets)
 install(DIRECTORY include/bpcm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

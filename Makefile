@@ -15,9 +15,10 @@ DEB_PACKAGES := cmake g++ make libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev 
                 libcli11-dev libbenchmark-dev python3 python3-matplotlib python3-numpy python3-meshio \
                 clang libclang-rt-14-dev
 # What the tests need beyond that, and the demo does not: gmsh (about 190 MB installed) meshes
-# examples/gmsh_slope/slope.geo and the io tests' fresh meshes. CMake looks for it again at
-# every configure while it is missing, so a build folder configured by `make demo` finds it.
-TEST_PACKAGES := gmsh
+# examples/gmsh_slope/slope.geo and the io tests' fresh meshes; OpenMPI builds the bpcm::mpi
+# component, whose tests run under mpirun (ctest label mpi). CMake looks for both again at
+# every configure while they are missing, so a build folder configured by `make demo` finds them.
+TEST_PACKAGES := gmsh libopenmpi-dev openmpi-bin
 
 .PHONY: deps deps-test configure build demo test test-quick test-release test-asan test-fuzz bench format \
         clean
@@ -63,7 +64,7 @@ test-release: deps-test configure
 test-asan: deps
 	cmake -S . -B $(ASAN) -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=$(ASAN_OPT) -DNDEBUG" \
 	      -DBPCM_SANITIZE=ON -DBPCM_BUILD_BENCHMARKS=OFF -DBPCM_BUILD_EXAMPLES=OFF \
-	      -DBPCM_HEADER_TEST=OFF -DBPCM_WITH_CGAL=OFF
+	      -DBPCM_HEADER_TEST=OFF -DBPCM_WITH_CGAL=OFF -DBPCM_WITH_MPI=OFF
 	cmake --build $(ASAN) -j $(JOBS) --target bpcm_test_programs
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --test-dir $(ASAN) --output-on-failure -j $(JOBS) -LE no_sanitize

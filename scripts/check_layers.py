@@ -11,7 +11,7 @@ of the folders on lower lines, never those of its own line or above.
     particle
     couple
     solve
-    io
+    io, mpi
     observe
 
 A module header (include/bpcm/<folder>.hpp) sits on its folder's line, the umbrella
@@ -31,7 +31,7 @@ LAYERS = [
     ["particle"],
     ["couple"],
     ["solve"],
-    ["io"],
+    ["io", "mpi"],
     ["observe"],
 ]
 RANK = {folder: rank for rank, line in enumerate(LAYERS) for folder in line}

@@ -65,6 +65,34 @@ if(TARGET bpcm::cgal)
   target_compile_options(bpcm_test_cgal PRIVATE -O1)
 endif()
 
+# ---- the decomposed engine under mpirun (label mpi: `ctest -L mpi` runs them alone) ----
+# One executable, started on 1 to 4 ranks (more ranks than this project's 2 cores: OpenMPI's
+# --oversubscribe); each rank runs the one-rank system beside the decomposed one and compares.
+if(TARGET bpcm::mpi)
+  file(GLOB mpi_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/*.cpp)
+  add_executable(bpcm_test_mpi ${mpi_sources})
+  add_dependencies(bpcm_test_programs bpcm_test_mpi)
+  if(BPCM_UNITY_TESTS)
+    set_target_properties(bpcm_test_mpi PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+  endif()
+  target_link_libraries(bpcm_test_mpi PRIVATE doctest::doctest bpcm::mpi)
+  target_compile_options(bpcm_test_mpi PRIVATE ${bpcm_warnings})
+  foreach(ranks 1 2 3 4)
+    add_test(NAME mpi_ranks_${ranks}
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe
+                     ${MPIEXEC_PREFLAGS} $<TARGET_FILE:bpcm_test_mpi> ${MPIEXEC_POSTFLAGS})
+    # As root OpenMPI needs the two variables; one OpenMP thread per rank (the ranks share the
+    # cores). PROCESSORS lets `ctest -j` count the ranks.
+    set(slots ${ranks})
+    if(slots GREATER 2)
+      set(slots 2)
+    endif()
+    set_tests_properties(mpi_ranks_${ranks} PROPERTIES LABELS "mpi;no_sanitize" PROCESSORS ${slots}
+      TIMEOUT 600
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  endforeach()
+endif()
+
 # ---- every public header compiles on its own (one TU each) and all together (ODR) ----
 # A compile-time property: the sanitizer build skips it (BPCM_HEADER_TEST=OFF) to save CI time.
 option(BPCM_HEADER_TEST "Build the header self-containment test" ON)
@@ -75,6 +103,9 @@ set(header_sources "")
 set(all_includes "")
 foreach(header IN LISTS bpcm_headers)
   if(header MATCHES "^bpcm/cgal" AND NOT TARGET bpcm::cgal)
+    continue()
+  endif()
+  if(header MATCHES "^bpcm/mpi" AND NOT TARGET bpcm::mpi)
     continue()
   endif()
   string(MAKE_C_IDENTIFIER ${header} id)
@@ -89,6 +120,9 @@ add_executable(bpcm_test_headers ${header_sources} ${CMAKE_CURRENT_BINARY_DIR}/h
 target_link_libraries(bpcm_test_headers PRIVATE bpcm::bpcm)
 if(TARGET bpcm::cgal)
   target_link_libraries(bpcm_test_headers PRIVATE bpcm::cgal)
+endif()
+if(TARGET bpcm::mpi)
+  target_link_libraries(bpcm_test_headers PRIVATE bpcm::mpi)
 endif()
 # Compiling is the test: no optimisation needed, which keeps ~100 translation units quick.
 target_compile_options(bpcm_test_headers PRIVATE ${bpcm_warnings} -O0)
@@ -128,5 +162,8 @@ add_test(NAME package
            -DBPCM_SOURCE_DIR=${PROJECT_SOURCE_DIR}
            -DBPCM_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_work
            -DBPCM_WITH_CGAL=$<IF:$<TARGET_EXISTS:bpcm::cgal>,ON,OFF>
+           -DBPCM_WITH_MPI=$<IF:$<TARGET_EXISTS:bpcm::mpi>,ON,OFF>
            -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake)
-set_tests_properties(package PROPERTIES LABELS "package;no_sanitize" TIMEOUT 600)
+# The MPI consumer runs as a singleton MPI process, which OpenMPI refuses to root without these.
+set_tests_properties(package PROPERTIES LABELS "package;no_sanitize" TIMEOUT 600
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")

@@ -1,0 +1,553 @@
+#pragma once
+/// \file
+/// A DEM system (solve/dem_system.hpp) decomposed among MPI ranks, with results identical bit
+/// for bit to the same system on one rank, for any number of ranks (docs/mpi.md).
+///
+/// Every rank holds a `dem_system` of its own particles and their ghosts: copies of the
+/// particles within one interaction reach plus the Verlet skin of its region (2 r_max +
+/// tolerance + skin), found through the periodic images too. The rank's system runs the one-rank
+/// engine unchanged on that store. Its forces on the owned particles are complete and equal to
+/// the one-rank ones to the last bit:
+///   - the store is kept in the order of the particles' global ids (their indices in the whole
+///     scene), and the thread chunks follow the global ids (particle_phase::scene_ids), so every
+///     force sum runs over the same contacts in the same order as on one rank;
+///   - a pair's force and state are functions of the two particles alone, so a pair across two
+///     ranks is computed on both, identically (the "full" ghost scheme, no force is sent back);
+///   - the Verlet rebuilds happen at the same steps as on one rank (any rank's skin trigger
+///     rebuilds all), which keeps the periodic wrap of the positions, done at rebuilds, in step.
+///
+/// One step: the rebuild test (one reduction); at a rebuild, the redistribution (below); the
+/// rank's step (forces, leap-frog of its store, ghosts included, whose values are then
+/// overwritten); the ghost update: every owner sends the new positions and velocities of its
+/// particles to the ranks that hold them as ghosts (messages to neighbours only).
+///
+/// Redistribution at a rebuild: the regions are recursive coordinate bisection (mpi/rcb.hpp),
+/// weighted by 1 + the number of contacts of each particle, computed again when the heaviest
+/// rank carries more than `rebalance_threshold` × the mean weight. Every particle goes to its
+/// owner and to every rank within the ghost reach, with its contact states: the state of a pair
+/// travels with its lower-id particle from that particle's owner, which always holds both
+/// (a particle in contact is within the reach), and a particle–block state with its particle.
+/// A bond whose partner is beyond the ghost reach of a rank that needs it is an error.
+///
+/// Blocks (prescribed, rigid) are on every rank, and their motion is computed on every rank.
+/// The reactions in `local().block_nodes.f` are the rank's own contacts' and its ghosts'; they
+/// are not reduced (the coupled model's node sums are not decomposed yet: docs/mpi.md).
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <utility>
+#include <vector>
+
+#include "bpcm/core/error.hpp"
+#include "bpcm/law/contact_history.hpp"
+#include "bpcm/mpi/communicator.hpp"
+#include "bpcm/mpi/rcb.hpp"
+#include "bpcm/solve/dem_system.hpp"
+
+namespace bpcm::mpi {
+
+template <int D, class Law, damping_policy Damping = no_damping, class BroadPhase = brute_force>
+class distributed_dem {
+ public:
+  using system = dem_system<D, Law, Damping, BroadPhase>;
+  using state = typename system::state;
+
+  struct settings {
+    /// Decompose again when the heaviest rank's weight exceeds this × the mean (checked at
+    /// every rebuild); the regions of the first rebuild are always computed.
+    double rebalance_threshold = 1.1;
+  };
+
+  /// Decomposes `whole`, the complete scene, which every rank builds identically (particles,
+  /// blocks, contact table, bonds, time step and settings). A scene that has run keeps its
+  /// contact states and its clock.
+  distributed_dem(communicator comm, system whole, settings s = {})
+      : comm_(comm), settings_(s), local_(std::move(whole)) {
+    require(s.rebalance_threshold >= 1.0,
+            "bpcm: distributed_dem rebalance_threshold must be >= 1, got ", s.rebalance_threshold);
+    require(local_.sort_every == 0, "bpcm: distributed_dem needs sort_every = 0 (got ",
+            local_.sort_every,
+            "): the store is kept in the order of the global ids; sort the scene before");
+    require(local_.scene_ids.empty(), "bpcm: distributed_dem: the scene is already a rank's part");
+    const index n = local_.particles.size();
+    global_count_ = comm_.sum(static_cast<long long>(n)) / comm_.size();
+    require(comm_.sum(static_cast<long long>(n)) == global_count_ * comm_.size(),
+            "bpcm: distributed_dem: the ranks built scenes of different sizes (", n,
+            " particles here)");
+    if (local_.time_step() <= 0.0) local_.use_stable_time_step();
+    ids_.resize(static_cast<std::size_t>(n));
+    std::iota(ids_.begin(), ids_.end(), index{0});
+    owner_.assign(static_cast<std::size_t>(n), comm_.rank());
+    redistribute(/*whole scene on every rank*/ true);
+  }
+
+  // ---- the run ----
+
+  void step() {
+    // Just distributed (the local system rebuilds at this step anyway), or any rank's skin says
+    // its candidates are stale: every rank rebuilds, as one rank would.
+    if (!fresh_ && comm_.any(local_.skin.needs_rebuild(local_.particles.x, local_.block_nodes.x)))
+      redistribute(false);
+    fresh_ = false;
+    local_.step();
+    update_ghosts();
+  }
+
+  /// Steps until `t_end` (the last step ends within half a step of it), as dem_system does.
+  void run_until(double t_end) {
+    while (local_.time < t_end - 0.5 * local_.time_step()) step();
+  }
+
+  double time() const { return local_.time; }
+  double time_step() const { return local_.time_step(); }
+
+  /// The smallest spring limit of all ranks: every particle's own estimate is complete on its
+  /// owner, and a ghost's partial one is never below it.
+  double critical_time_step() { return comm_.min(local_.critical_time_step()); }
+
+  void set_time_step(double dt, bool force = false) {
+    if (!force) {
+      const double crit = critical_time_step();
+      require(dt <= crit, "bpcm: time step ", dt, " s exceeds the stable estimate ", crit,
+              " s of the particle contacts");
+    }
+    local_.set_time_step(dt, true);
+  }
+
+  // ---- what a rank holds ----
+
+  /// This rank's system: its particles (owned first or not: see owns()) and ghosts, in the
+  /// order of their global ids.
+  system& local() { return local_; }
+  const system& local() const { return local_; }
+  /// Global id of every particle of local().
+  const std::vector<index>& ids() const { return ids_; }
+  bool owns(index i) const { return owner_[static_cast<std::size_t>(i)] == comm_.rank(); }
+  index owned_count() const {
+    return static_cast<index>(std::count(owner_.begin(), owner_.end(), comm_.rank()));
+  }
+  index ghost_count() const { return local_.particles.size() - owned_count(); }
+  long long global_count() const { return global_count_; }
+  /// Decompositions computed so far (the first one included).
+  long long decompositions() const { return decompositions_; }
+  /// Redistributions so far, the first one included: the Verlet rebuilds of the run.
+  long long redistributions() const { return redistributions_; }
+  /// Heaviest rank's weight / mean weight at the last redistribution.
+  double imbalance() const { return imbalance_; }
+  const rcb_partition<D>& partition() const { return rcb_; }
+  communicator& comm() { return comm_; }
+
+  // ---- reductions in the one-rank order ----
+
+  /// The whole particle store, in the order of the global ids, on `root` (empty elsewhere).
+  particle_store<D> gather(int root = 0) {
+    byte_buffer mine;
+    const particle_store<D>& ps = local_.particles;
+    for (index i = 0; i < ps.size(); ++i)
+      if (owns(i)) mine.put(particle_tag), put_particle(mine, ps, i);
+    std::vector<byte_buffer> all = comm_.gather(mine, root);
+    return assemble(all);
+  }
+
+  /// Kinetic energy of all particles, summed in the one-rank order (every rank gets it).
+  double kinetic_energy() {
+    double e = 0.0;
+    particle_store<D> whole = gather(0);
+    if (comm_.rank() == 0) e = whole.kinetic_energy();
+    comm_.broadcast(e, 0);
+    return e;
+  }
+
+  /// Number of contacts of the last step (pairs counted on the owner of their lower-id particle,
+  /// particle–block contacts on the particle's owner).
+  long long contact_count() const {
+    long long n = 0;
+    for (const auto& c : local_.contacts()) n += owns(c.key.a) ? 1 : 0;
+    return comm_.sum(n);
+  }
+
+  /// The whole scene as one system on every rank, in the order of the global ids, with its
+  /// contact states, clock and time steps: it continues on one rank, or is decomposed again on
+  /// any number of ranks, with the results of the uninterrupted run (a restart across rank
+  /// counts; docs/mpi.md for periodic scenes).
+  system gather_system() {
+    byte_buffer mine;
+    const particle_store<D>& ps = local_.particles;
+    for (index i = 0; i < ps.size(); ++i)
+      if (owns(i)) mine.put(particle_tag), put_particle(mine, ps, i);
+    put_states(mine, /*owned only*/ true);
+    std::vector<byte_buffer> all = comm_.gather(mine, 0);
+    byte_buffer whole;
+    if (comm_.rank() == 0) {
+      // Re-pack as one rank's message: particles, then states, in global order.
+      std::vector<record> records;
+      std::vector<std::pair<contact_key, state>> states;
+      for (byte_buffer& b : all) read_part(b, records, states);
+      std::sort(records.begin(), records.end(),
+                [](const record& x, const record& y) { return x.id < y.id; });
+      std::sort(states.begin(), states.end(),
+                [](const auto& x, const auto& y) { return x.first < y.first; });
+      whole.put(static_cast<long long>(records.size()));
+      for (const record& r : records) whole.put(r);
+      whole.put(static_cast<long long>(states.size()));
+      for (const auto& [k, st] : states) whole.put(k), whole.put(st);
+    }
+    comm_.broadcast(whole, 0);
+    system out = local_;
+    out.scene_ids.clear();
+    out.particles = particle_store<D>{};
+    const auto n = whole.get<long long>();
+    for (long long i = 0; i < n; ++i) add_record(out.particles, whole.get<record>());
+    const auto m = whole.get<long long>();
+    std::vector<contact_key> keys;
+    std::vector<state> sts;
+    for (long long i = 0; i < m; ++i) {
+      keys.push_back(whole.get<contact_key>());
+      sts.push_back(whole.get<state>());
+    }
+    out.restore(keyed(keys, sts));
+    return out;
+  }
+
+ private:
+  /// One particle as it travels.
+  struct record {
+    index id;
+    vec<D> x, v;
+    rotation<D> q;
+    angular<D> w;
+    double r, m, inertia;
+    int material;
+    std::uint8_t fixed;
+  };
+
+  static void put_particle(byte_buffer& b, const particle_store<D>& ps, index i, index id) {
+    b.put(record{id, ps.x[i], ps.v[i], ps.q[i], ps.w[i], ps.r[i], ps.m[i], ps.inertia[i],
+                 ps.material[i], ps.fixed[i]});
+  }
+  void put_particle(byte_buffer& b, const particle_store<D>& ps, index i) const {
+    put_particle(b, ps, i, ids_[static_cast<std::size_t>(i)]);
+  }
+
+  static void add_record(particle_store<D>& ps, const record& r) {
+    ps.x.push_back(r.x);
+    ps.v.push_back(r.v);
+    ps.q.push_back(r.q);
+    ps.w.push_back(r.w);
+    ps.r.push_back(r.r);
+    ps.m.push_back(r.m);
+    ps.inertia.push_back(r.inertia);
+    ps.f.push_back(vec<D>::Zero());
+    ps.torque.push_back(dimension<D>::zero_angular());
+    ps.material.push_back(r.material);
+    ps.fixed.push_back(r.fixed);
+  }
+
+  /// A gathered message: particle records, then (key, state) entries with global ids.
+  static void read_part(byte_buffer& b, std::vector<record>& records,
+                        std::vector<std::pair<contact_key, state>>& states) {
+    while (!b.done()) {
+      const auto tag = b.get<int>();
+      if (tag == particle_tag) {
+        records.push_back(b.get<record>());
+      } else {
+        const contact_key k = b.get<contact_key>();
+        states.push_back({k, b.get<state>()});
+      }
+    }
+  }
+
+  particle_store<D> assemble(std::vector<byte_buffer>& all) const {
+    std::vector<record> records;
+    std::vector<std::pair<contact_key, state>> unused;
+    for (byte_buffer& b : all) read_part(b, records, unused);
+    std::sort(records.begin(), records.end(),
+              [](const record& x, const record& y) { return x.id < y.id; });
+    particle_store<D> ps;
+    for (const record& r : records) add_record(ps, r);
+    return ps;
+  }
+
+  static constexpr int particle_tag = 1, state_tag = 2;
+
+  /// The states of the pairs whose lower particle this rank owns (owned_only) or holds, and of
+  /// the particle–block contacts of those particles, as tagged entries with global ids.
+  void put_states(byte_buffer& b, bool owned_only) const {
+    const contact_history<state>& h = local_.history();
+    for (index j = 0; j < h.size(); ++j) {
+      contact_key k = h.keys()[static_cast<std::size_t>(j)];
+      if (owned_only && !owns(k.a)) continue;
+      k.a = ids_[static_cast<std::size_t>(k.a)];
+      if (k.kind == contact_kind::particle_particle) k.b = ids_[static_cast<std::size_t>(k.b)];
+      b.put(state_tag);
+      b.put(k);
+      b.put(h.state(j));
+    }
+  }
+
+  static contact_history<state> keyed(const std::vector<contact_key>& keys,
+                                      const std::vector<state>& states) {
+    contact_history<state> out;
+    out.merge(keys);
+    for (std::size_t i = 0; i < keys.size(); ++i) out.state(static_cast<index>(i)) = states[i];
+    return out;
+  }
+
+  /// Where a particle's position counts for ownership: inside the periodic cell.
+  vec<D> wrapped(const vec<D>& x) const {
+    vec<D> y = x;
+    local_.box.wrap(y);
+    return y;
+  }
+
+  /// The ghost reach: an owned particle within skin/2 of the region meets, before the next
+  /// rebuild, only particles within 2 r_max + tolerance + skin of it (detect/verlet.hpp).
+  double ghost_reach() const {
+    double r_max = 0.0;
+    for (double r : local_.particles.r) r_max = std::max(r_max, r);
+    r_max = comm_.max(r_max);
+    return 2.0 * r_max + local_.skin.margin(local_.contact_tolerance);
+  }
+
+  /// Calls fn(rank) for every rank whose region is within `reach` of x, periodic images
+  /// included (a rank may be named more than once).
+  template <class Fn>
+  void ranks_near(const vec<D>& x, double reach, Fn&& fn) const {
+    const periodic_box<D>& box = local_.box;
+    std::array<std::array<double, 3>, D> shifts{};
+    std::array<int, D> count{};
+    for (int k = 0; k < D; ++k) {
+      count[k] = 1;
+      shifts[k][0] = 0.0;
+      if (!box.periodic[k]) continue;
+      if (x[k] - box.lo[k] < reach) shifts[k][count[k]++] = box.length(k);
+      if (box.hi[k] - x[k] < reach) shifts[k][count[k]++] = -box.length(k);
+    }
+    std::array<int, D> c{};
+    for (;;) {
+      vec<D> y = x;
+      for (int k = 0; k < D; ++k) y[k] += shifts[k][c[k]];
+      rcb_.near(y, reach, fn);
+      int k = 0;
+      while (k < D && ++c[k] == count[k]) c[k++] = 0;
+      if (k == D) break;
+    }
+  }
+
+  /// The decomposition when the load is out of balance (always the first time).
+  void balance(const std::vector<long long>& weight, const std::vector<vec<D>>& where) {
+    long long mine = 0;
+    for (long long w : weight) mine += w;
+    const long long total = comm_.sum(mine);
+    const double heaviest = comm_.max(static_cast<double>(mine));
+    imbalance_ = total > 0 ? heaviest * comm_.size() / static_cast<double>(total) : 1.0;
+    if (decompositions_ > 0 && imbalance_ <= settings_.rebalance_threshold) return;
+    std::vector<double> lo(D, std::numeric_limits<double>::infinity()),
+        hi(D, -std::numeric_limits<double>::infinity());
+    for (const vec<D>& x : where)
+      for (int k = 0; k < D; ++k) lo[k] = std::min(lo[k], x[k]), hi[k] = std::max(hi[k], x[k]);
+    comm_.min(lo);
+    comm_.max(hi);
+    vec<D> l, h;
+    for (int k = 0; k < D; ++k) {
+      l[k] = local_.box.periodic[k] ? local_.box.lo[k] : lo[k];
+      h[k] = local_.box.periodic[k] ? local_.box.hi[k] : hi[k];
+      if (!(h[k] >= l[k])) l[k] = h[k] = 0.0;  // no particles at all
+    }
+    rcb_ = rcb_partition<D>::build(comm_, where, weight, l, h);
+    ++decompositions_;
+  }
+
+  /// Sends every particle this rank is the authority for to its owner and its ghost ranks,
+  /// with its states, and builds the rank's store from what arrives.
+  void redistribute(bool whole_scene) {
+    ++redistributions_;
+    const particle_store<D>& ps = local_.particles;
+    const auto n = static_cast<std::size_t>(ps.size());
+    // The particles this rank sends: its owned ones (on the first call, the whole scene is on
+    // every rank and each takes its share of it by global id, so that every particle is sent
+    // once).
+    std::vector<index> mine;
+    for (std::size_t i = 0; i < n; ++i)
+      if (whole_scene
+              ? static_cast<long long>(i) * comm_.size() / std::max<long long>(1, global_count_) ==
+                    comm_.rank()
+              : owner_[i] == comm_.rank())
+        mine.push_back(static_cast<index>(i));
+    // Weights: 1 + the contacts of each particle (the work of its pairs).
+    std::vector<long long> contacts(n, 0);
+    const contact_history<state>& h = local_.history();
+    for (const contact_key& k : h.keys()) {
+      ++contacts[static_cast<std::size_t>(k.a)];
+      if (k.kind == contact_kind::particle_particle) ++contacts[static_cast<std::size_t>(k.b)];
+    }
+    std::vector<long long> weight;
+    std::vector<vec<D>> where;
+    for (index i : mine) {
+      weight.push_back(1 + contacts[static_cast<std::size_t>(i)]);
+      where.push_back(wrapped(ps.x[i]));
+    }
+    balance(weight, where);
+    const double reach = ghost_reach();
+    // The states of the pairs whose lower particle is sent from here, by particle, in key order.
+    std::vector<std::size_t> first(n + 1, 0);
+    for (const contact_key& k : h.keys()) ++first[static_cast<std::size_t>(k.a) + 1];
+    for (std::size_t i = 0; i < n; ++i) first[i + 1] += first[i];
+    std::vector<byte_buffer> out(static_cast<std::size_t>(comm_.size())), in;
+    std::vector<int> ghosts_of;
+    for (std::size_t j = 0; j < mine.size(); ++j) {
+      const index i = mine[j];
+      const int owner = rcb_.owner(where[j]);
+      ghosts_of.clear();
+      ranks_near(where[j], reach, [&](int r) {
+        if (r != owner && std::find(ghosts_of.begin(), ghosts_of.end(), r) == ghosts_of.end())
+          ghosts_of.push_back(r);
+      });
+      std::sort(ghosts_of.begin(), ghosts_of.end());
+      const auto send = [&](int to, bool owned) {
+        byte_buffer& b = out[static_cast<std::size_t>(to)];
+        b.put(owned ? 1 : 0);
+        b.put(owner);
+        put_particle(b, ps, i);
+        // The owner learns where its particle's ghosts are.
+        b.put(static_cast<int>(owned ? ghosts_of.size() : 0));
+        if (owned)
+          for (int g : ghosts_of) b.put(g);
+        const std::size_t s0 = first[static_cast<std::size_t>(i)],
+                          s1 = first[static_cast<std::size_t>(i) + 1];
+        b.put(static_cast<long long>(s1 - s0));
+        for (std::size_t s = s0; s < s1; ++s) {
+          contact_key k = h.keys()[s];
+          k.a = ids_[static_cast<std::size_t>(k.a)];
+          if (k.kind == contact_kind::particle_particle) k.b = ids_[static_cast<std::size_t>(k.b)];
+          b.put(k);
+          b.put(h.state(static_cast<index>(s)));
+        }
+      };
+      send(owner, true);
+      for (int g : ghosts_of) send(g, false);
+    }
+    comm_.exchange(out, in);
+    // What arrived: particles, each with its owner, ghost ranks and states.
+    struct arrival {
+      record rec;
+      int owner;
+      std::vector<int> ghost_ranks;
+    };
+    std::vector<arrival> got;
+    std::vector<std::pair<contact_key, state>> states;
+    for (byte_buffer& b : in)
+      while (!b.done()) {
+        arrival a;
+        const bool owned = b.get<int>() != 0;
+        a.owner = b.get<int>();
+        a.rec = b.get<record>();
+        const int g = b.get<int>();
+        for (int k = 0; k < g; ++k) a.ghost_ranks.push_back(b.get<int>());
+        const auto ns = b.get<long long>();
+        for (long long s = 0; s < ns; ++s) {
+          const contact_key k = b.get<contact_key>();
+          states.push_back({k, b.get<state>()});
+        }
+        require(owned == (a.owner == comm_.rank()), "bpcm: distributed_dem: particle ", a.rec.id,
+                " arrived with a wrong owner");
+        got.push_back(std::move(a));
+      }
+    std::sort(got.begin(), got.end(),
+              [](const arrival& x, const arrival& y) { return x.rec.id < y.rec.id; });
+    particle_store<D> store;
+    ids_.clear();
+    owner_.clear();
+    send_to_.assign(static_cast<std::size_t>(comm_.size()), {});
+    recv_from_.assign(static_cast<std::size_t>(comm_.size()), {});
+    for (const arrival& a : got) {
+      const auto i = static_cast<index>(ids_.size());
+      add_record(store, a.rec);
+      ids_.push_back(a.rec.id);
+      owner_.push_back(a.owner);
+      if (a.owner == comm_.rank())
+        for (int g : a.ghost_ranks) send_to_[static_cast<std::size_t>(g)].push_back(i);
+      else
+        recv_from_[static_cast<std::size_t>(a.owner)].push_back(i);
+    }
+    neighbours_.clear();
+    for (int r = 0; r < comm_.size(); ++r)
+      if (!send_to_[static_cast<std::size_t>(r)].empty() ||
+          !recv_from_[static_cast<std::size_t>(r)].empty())
+        neighbours_.push_back(r);
+    // States: kept where both particles are here; a bond that lost its partner is an error.
+    const auto local_of = [this](index id) {
+      const auto it = std::lower_bound(ids_.begin(), ids_.end(), id);
+      return it != ids_.end() && *it == id ? static_cast<index>(it - ids_.begin()) : no_index;
+    };
+    std::vector<std::pair<contact_key, state>> kept;
+    for (auto& [k, st] : states) {
+      contact_key key = k;
+      key.a = local_of(k.a);
+      if (k.kind == contact_kind::particle_particle) {
+        key.b = local_of(k.b);
+        if (key.b == no_index) {
+          bool bond = false;
+          if constexpr (contact_law_traits<Law, D>::bondable) bond = Law::template intact<D>(st);
+          require(!bond || owner_[static_cast<std::size_t>(key.a)] != comm_.rank(),
+                  "bpcm: distributed_dem: the bond of particles ", k.a, " and ", k.b,
+                  " reaches beyond the ghost layer (", reach, " m) of rank ", comm_.rank());
+          continue;
+        }
+      }
+      kept.push_back({key, st});
+    }
+    std::sort(kept.begin(), kept.end(),
+              [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::vector<contact_key> keys;
+    std::vector<state> sts;
+    for (const auto& [k, st] : kept) keys.push_back(k), sts.push_back(st);
+    local_.particles = std::move(store);
+    local_.scene_ids = ids_;
+    local_.restore(keyed(keys, sts));
+    fresh_ = true;
+  }
+
+  /// Owners send the positions and velocities of their particles to the ranks holding ghosts.
+  void update_ghosts() {
+    if (neighbours_.empty()) return;
+    particle_store<D>& ps = local_.particles;
+    std::vector<byte_buffer> out(neighbours_.size()), in(neighbours_.size());
+    constexpr std::size_t bytes = sizeof(vec<D>) * 2 + sizeof(rotation<D>) + sizeof(angular<D>);
+    for (std::size_t k = 0; k < neighbours_.size(); ++k) {
+      const auto r = static_cast<std::size_t>(neighbours_[k]);
+      for (index i : send_to_[r]) {
+        out[k].put(ps.x[i]);
+        out[k].put(ps.v[i]);
+        out[k].put(ps.q[i]);
+        out[k].put(ps.w[i]);
+      }
+      in[k].bytes().resize(bytes * recv_from_[r].size());
+    }
+    comm_.exchange_known(neighbours_, out, in);
+    for (std::size_t k = 0; k < neighbours_.size(); ++k)
+      for (index i : recv_from_[static_cast<std::size_t>(neighbours_[k])]) {
+        ps.x[i] = in[k].template get<vec<D>>();
+        ps.v[i] = in[k].template get<vec<D>>();
+        ps.q[i] = in[k].template get<rotation<D>>();
+        ps.w[i] = in[k].template get<angular<D>>();
+      }
+  }
+
+  communicator comm_;
+  settings settings_;
+  system local_;
+  std::vector<index> ids_;  // global id of every local particle, ascending
+  std::vector<int> owner_;  // owner rank of every local particle
+  std::vector<std::vector<index>> send_to_, recv_from_;  // per rank: local particles, by id
+  std::vector<int> neighbours_;
+  rcb_partition<D> rcb_;
+  long long global_count_ = 0;
+  long long decompositions_ = 0, redistributions_ = 0;
+  double imbalance_ = 1.0;
+  bool fresh_ = false;  // redistributed since the last step
+};
+
+}  // namespace bpcm::mpi
