@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Side-by-side DEM throughput on the chute problem (bench/peers/chute/, docs/performance.md):
 # LAMMPS (1 and 2 MPI ranks), LIGGGHTS (1 rank) and bpcm's linear_spring_dashpot (1 and 2
-# threads) on the same settled data file for the same steps, in one run on one machine.
+# threads, and 2 MPI ranks of 1 thread: mpi/distributed_dem.hpp) on the same settled data file
+# for the same steps, in one run on one machine.
 # Checks bpcm's kinetic energy per particle after the run against LAMMPS (within 0.5 %).
 # The 2D sizes run the same comparison on discs (bench/peers/chute2d/: LAMMPS `dimension 2`,
 # `fix enforce2d`, periodic in x; bpcm_chute --dim 2).
@@ -20,8 +21,9 @@
 # 4x slower than 1 that way under a load of 3).
 # LIGGGHTS 3.8 reads a 2D data file's density as mass per area (LAMMPS 2021: per volume, also in
 # 2D), so it gets a copy with density × 2d/3, the same masses.
-# Last lines: ratio2d_1core=<x> ratio2d_2core=<y> ke2d_rel_diff=<z> (first 2D size, when one is
-# selected), then ratio_1core=<x> ratio_2core=<y> ke_rel_diff=<z> (first 3D size, when one is).
+# Last lines: ratio2d_1core=<x> ratio2d_2core=<y> ratio2d_2rank=<r> ke2d_rel_diff=<z> (first 2D
+# size, when one is selected), then ratio_1core=<x> ratio_2core=<y> ratio_2rank=<r>
+# ke_rel_diff=<z> (first 3D size, when one is); ratio_2rank is bpcm on 2 ranks over LAMMPS on 2.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 repo="$(cd "$here/../.." && pwd)"
@@ -110,12 +112,16 @@ for tag in $sizes; do
   # shellcheck disable=SC2086
   OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}" OMP_NUM_THREADS=2 \
     "$chute" --data "settled_${tag}.data" --dim "$dim" --steps "$steps" ${BPCM_ARGS:-} >"bpcm2_${tag}.log"
+  # shellcheck disable=SC2086
+  OMP_NUM_THREADS=1 mpirun --allow-run-as-root -np 2 -x OMP_NUM_THREADS \
+    "$chute" --data "settled_${tag}.data" --dim "$dim" --steps "$steps" ${BPCM_ARGS:-} >"bpcm2r_${tag}.log"
 
   l1=$(rate "$n" "$steps" "$(loop_time "lammps1_${tag}.log")")
   l2=$(rate "$n" "$steps" "$(loop_time "lammps2_${tag}.log")")
   g1=$(rate "$n" "$steps" "$(loop_time "liggghts_${tag}.log")")
   b1=$(sed -n 's/.*particle_steps_per_s=\([^ ]*\).*/\1/p' "bpcm1_${tag}.log")
   b2=$(sed -n 's/.*particle_steps_per_s=\([^ ]*\).*/\1/p' "bpcm2_${tag}.log")
+  b2r=$(sed -n 's/.*particle_steps_per_s=\([^ ]*\).*/\1/p' "bpcm2r_${tag}.log")
   # LAMMPS's thermo `ke` (lj units, normalised per atom) is 0.5 Σ m v² / N in 2D as in 3D: the
   # temperature's dof cancel. The 2D input prints it twice, the second from compute ke/atom.
   ke_l=$(awk -v s="$steps" '$1 == s && (NF == 3 || NF == 4) && $2 + 0 > 0 {v = $3} END {print v}' "lammps1_${tag}.log")
@@ -127,22 +133,27 @@ for tag in $sizes; do
   ke_g=$(awk -v s="$steps" -v n="$n" '$1 == s && NF == 4 {v = $3 / n} END {print v}' "liggghts_${tag}.log")
   ke_b1=$(sed -n 's/.* ke=\([^ ]*\).*/\1/p' "bpcm1_${tag}.log")
   ke_b2=$(sed -n 's/.* ke=\([^ ]*\).*/\1/p' "bpcm2_${tag}.log")
+  ke_b2r=$(sed -n 's/.* ke=\([^ ]*\).*/\1/p' "bpcm2r_${tag}.log")
   printf "%-5s %-22s %14s %12s\n" "$tag" "LAMMPS 1 rank" "$l1" "$ke_l"
   printf "%-5s %-22s %14s %12s\n" "$tag" "LAMMPS 2 ranks" "$l2" "-"
   printf "%-5s %-22s %14s %12s\n" "$tag" "LIGGGHTS 1 rank" "$g1" "$ke_g"
   printf "%-5s %-22s %14s %12s\n" "$tag" "bpcm 1 thread" "$b1" "$ke_b1"
   printf "%-5s %-22s %14s %12s\n" "$tag" "bpcm 2 threads" "$b2" "$ke_b2"
+  printf "%-5s %-22s %14s %12s\n" "$tag" "bpcm 2 ranks" "$b2r" "$ke_b2r"
   [ "$ke_b1" = "$ke_b2" ] || echo "WARNING: bpcm 1 and 2 threads differ: $ke_b1 vs $ke_b2"
+  [ "$ke_b1" = "$ke_b2r" ] || echo "WARNING: bpcm 1 rank and 2 ranks differ: $ke_b1 vs $ke_b2r"
   r1=$(ratio "$b1" "$l1")
   r2=$(ratio "$b2" "$l2")
+  r2r=$(ratio "$b2r" "$l2")
   ke=$(rel_diff "$ke_b1" "$ke_l")
-  echo "size $tag: N=$n bpcm/LAMMPS 1 core $r1, 2 cores $r2; bpcm thread scaling $(ratio "$b2" "$b1");" \
+  echo "size $tag: N=$n bpcm/LAMMPS 1 core $r1, 2 cores $r2, 2 ranks $r2r;" \
+    "bpcm thread scaling $(ratio "$b2" "$b1"), rank scaling $(ratio "$b2r" "$b1");" \
     "LAMMPS rank scaling $(ratio "$l2" "$l1"); bpcm/LIGGGHTS 1 core $(ratio "$b1" "$g1");" \
     "KE vs LAMMPS: bpcm $ke, LIGGGHTS $(rel_diff "$ke_g" "$ke_l")"
   if [ "$dim" = 2 ]; then
-    [ -z "$summary2d" ] && summary2d="ratio2d_1core=$r1 ratio2d_2core=$r2 ke2d_rel_diff=$ke"
+    [ -z "$summary2d" ] && summary2d="ratio2d_1core=$r1 ratio2d_2core=$r2 ratio2d_2rank=$r2r ke2d_rel_diff=$ke"
   else
-    [ -z "$summary" ] && summary="ratio_1core=$r1 ratio_2core=$r2 ke_rel_diff=$ke"
+    [ -z "$summary" ] && summary="ratio_1core=$r1 ratio_2core=$r2 ratio_2rank=$r2r ke_rel_diff=$ke"
   fi
   [ -z "${ke_fail:-}" ] && awk -v d="$ke" 'BEGIN {exit !(d > 0.005)}' && ke_fail="$tag"
 done

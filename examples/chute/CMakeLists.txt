@@ -5,8 +5,21 @@ target_link_libraries(bpcm_chute PRIVATE bpcm::bpcm)
 if(OpenMP_CXX_FOUND)
   target_link_libraries(bpcm_chute PRIVATE OpenMP::OpenMP_CXX)
 endif()
+if(TARGET bpcm::mpi)
+  target_link_libraries(bpcm_chute PRIVATE bpcm::mpi)  # mpirun -np P: one decomposed run
+endif()
 target_compile_options(bpcm_chute PRIVATE ${bpcm_warnings} -march=native)
 
-# No CTest entry: a test would make this -march=native build part of every `make test`. Its
-# command line is the examples' shared one (examples/common/cli.hpp), whose --help and errors
+# Its command line is the examples' shared one (examples/common/cli.hpp), whose --help and errors
 # rsa_slope's CTest entries check.
+
+# Decomposed runs (mpirun -np 2 and 3) against one rank, on a small layer written by layer.py.
+if(TARGET bpcm::mpi AND BPCM_BUILD_TESTS AND DEFINED BPCM_PYTHON)
+  add_test(NAME chute_ranks
+           COMMAND ${CMAKE_COMMAND} -DCHUTE=$<TARGET_FILE:bpcm_chute> -DPYTHON=${BPCM_PYTHON}
+                   -DLAYER=${CMAKE_CURRENT_SOURCE_DIR}/layer.py -DMPIEXEC=${MPIEXEC_EXECUTABLE}
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/chute_ranks
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_ranks.cmake)
+  set_tests_properties(chute_ranks PROPERTIES LABELS "mpi;no_sanitize" PROCESSORS 2 TIMEOUT 600
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+endif()

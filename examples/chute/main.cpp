@@ -17,8 +17,10 @@
 /// Usage: bpcm_chute --data FILE [--steps 1000] [--dim 3] [--skin 0.1] [--sort N] [--shuffle SEED]
 ///        [--orientation] [--chunk N]
 /// --chunk: particles per thread work chunk (particle_phase::particles_per_chunk; default 2048).
-/// Threads: OMP_NUM_THREADS. Last line: particles=<N> steps=<S> seconds=<t>
-/// particle_steps_per_s=<r> threads=<T> ke=<KE per particle>
+/// Threads: OMP_NUM_THREADS. Ranks: `mpirun -np P bpcm_chute ...` (built with bpcm::mpi) runs one
+/// decomposed system (mpi/distributed_dem.hpp, docs/mpi.md) whose results are those of one rank
+/// bit for bit; rank 0 prints. Last line: particles=<N> steps=<S> seconds=<t>
+/// particle_steps_per_s=<r> threads=<T> ranks=<P> ke=<KE per particle>
 
 #include <algorithm>
 #include <chrono>
@@ -39,6 +41,9 @@
 #include "bpcm/law/linear_spring_dashpot.hpp"
 #include "bpcm/solve/dem_system.hpp"
 #include "cli.hpp"
+#if defined(BPCM_HAS_MPI)
+#include "bpcm/mpi.hpp"
+#endif
 
 namespace {
 
@@ -80,10 +85,14 @@ options parse(int argc, char** argv) {
 }
 
 template <int D>
-int run(const options& o) {
+using chute_system = bpcm::dem_system<D, bpcm::linear_spring_dashpot, bpcm::no_damping, bpcm::pocm>;
+
+/// The scene of the data file, as every rank builds it.
+template <int D>
+chute_system<D> scene(const options& o) {
   using namespace bpcm;
   const lammps_data data = read_lammps_data(o.data);
-  dem_system<D, linear_spring_dashpot, no_damping, pocm> sys;
+  chute_system<D> sys;
   const double kn = 2.0e5;
   sys.set_contact(0, 0, linear_spring_dashpot::params(kn, 2.0 / 7.0 * kn, 50.0, 0.0, 0.5));
   // The file's order is the settled lattice's (already spatially coherent); --shuffle loads the
@@ -121,38 +130,144 @@ int run(const options& o) {
   sys.sort_every = o.sort_every;
   if (o.chunk > 0) sys.particles_per_chunk = o.chunk;
   sys.set_time_step(1.0e-4, true);
+  return sys;
+}
 
+/// Kinetic energy per particle at the full step from the half-step velocities before and after
+/// one step (both by particle id).
+template <int D>
+double full_step_ke(const std::vector<bpcm::vec<D>>& before, const std::vector<bpcm::vec<D>>& after,
+                    const std::vector<double>& m) {
+  double ke = 0.0;
+  for (std::size_t i = 0; i < m.size(); ++i)
+    ke += 0.5 * m[i] * (0.5 * (before[i] + after[i])).squaredNorm();
+  return ke / static_cast<double>(m.size());
+}
+
+struct run_result {
+  std::size_t contacts = 0, candidates = 0, chunks = 0;
+  long long rebuilds = 0;
+  long sorts = 0;
+  std::size_t particles = 0;
+  double seconds = 0.0, ke = 0.0;
+  int ranks = 1;
+};
+
+void report(const options& o, const run_result& r) {
+  std::printf("contacts=%zu candidates=%zu rebuilds=%lld sorts=%ld chunks=%zu\n", r.contacts,
+              r.candidates, r.rebuilds, r.sorts, r.chunks);
+  std::printf(
+      "particles=%zu steps=%ld seconds=%.4f particle_steps_per_s=%.6g threads=%d ranks=%d "
+      "ke=%.9g\n",
+      r.particles, o.steps, r.seconds,
+      static_cast<double>(r.particles) * static_cast<double>(o.steps) / r.seconds,
+      bpcm::parallel_threads(), r.ranks, r.ke);
+}
+
+template <int D>
+int run(const options& o) {
+  using namespace bpcm;
+  chute_system<D> sys = scene<D>(o);
   const auto t0 = std::chrono::steady_clock::now();
   for (long s = 0; s < o.steps; ++s) sys.step();
   const auto t1 = std::chrono::steady_clock::now();
   // Half-step velocities by particle id: the extra step may sort the store.
-  std::vector<vec<D>> v_before(sys.particles.v.size());
-  const std::vector<bpcm::index> ids_before = sys.particle_ids();
-  for (std::size_t i = 0; i < v_before.size(); ++i)
-    v_before[static_cast<std::size_t>(ids_before[i])] = sys.particles.v[i];
+  const auto by_id = [&sys] {
+    std::vector<vec<D>> v(sys.particles.v.size());
+    const std::vector<bpcm::index> ids = sys.particle_ids();
+    for (std::size_t i = 0; i < v.size(); ++i)
+      v[static_cast<std::size_t>(ids[i])] = sys.particles.v[i];
+    return v;
+  };
+  const std::vector<vec<D>> before = by_id();
   sys.step();
+  std::vector<double> m(sys.particles.m.size());
   const std::vector<bpcm::index> ids = sys.particle_ids();
-  double ke = 0.0;
-  for (bpcm::index i = 0; i < sys.particles.size(); ++i) {
-    const vec<D>& before = v_before[static_cast<std::size_t>(ids[static_cast<std::size_t>(i)])];
-    ke += 0.5 * sys.particles.m[i] * (0.5 * (before + sys.particles.v[i])).squaredNorm();
-  }
-  const double n = static_cast<double>(sys.particles.size());
-  const double seconds = std::chrono::duration<double>(t1 - t0).count();
-  std::printf("contacts=%zu candidates=%zu rebuilds=%lld sorts=%ld chunks=%zu\n",
-              sys.contacts().size(), sys.candidate_count(), sys.rebuilds(), sys.sorts(),
-              sys.pair_chunks());
-  std::printf("particles=%zu steps=%ld seconds=%.4f particle_steps_per_s=%.6g threads=%d ke=%.9g\n",
-              static_cast<std::size_t>(n), o.steps, seconds,
-              n * static_cast<double>(o.steps) / seconds, parallel_threads(), ke / n);
+  for (std::size_t i = 0; i < m.size(); ++i)
+    m[static_cast<std::size_t>(ids[i])] = sys.particles.m[i];
+  run_result r;
+  r.contacts = sys.contacts().size();
+  r.candidates = sys.candidate_count();
+  r.rebuilds = sys.rebuilds();
+  r.sorts = sys.sorts();
+  r.chunks = sys.pair_chunks();
+  r.particles = m.size();
+  r.seconds = std::chrono::duration<double>(t1 - t0).count();
+  r.ke = full_step_ke<D>(before, by_id(), m);
+  report(o, r);
   return 0;
 }
+
+#if defined(BPCM_HAS_MPI)
+/// The same run decomposed among the ranks of mpirun (mpi/distributed_dem.hpp): bit for bit the
+/// one-rank result; rank 0 prints. Needs --sort 0 (the store keeps the global order).
+template <int D>
+int run_ranks(const options& o, bpcm::mpi::communicator world) {
+  using namespace bpcm;
+  mpi::distributed_dem<D, linear_spring_dashpot, no_damping, pocm> sys(world, scene<D>(o));
+  MPI_Barrier(world.native());
+  const mpi::traffic start = sys.comm().sent();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long s = 0; s < o.steps; ++s) sys.step();
+  MPI_Barrier(world.native());
+  const auto t1 = std::chrono::steady_clock::now();
+  // Communication of the timed steps, per step and rank (the mean and the busiest rank).
+  const double steps = static_cast<double>(o.steps);
+  const auto per_step = [&](long long mine) {
+    const long long all = world.sum(mine);
+    return std::pair{static_cast<double>(all) / steps / world.size(),
+                     world.max(static_cast<double>(mine)) / steps};
+  };
+  const auto [messages, messages_max] = per_step(sys.comm().sent().messages - start.messages);
+  const auto [bytes, bytes_max] = per_step(sys.comm().sent().bytes - start.bytes);
+  const long long owned_max =
+      static_cast<long long>(world.max(static_cast<double>(sys.owned_count())));
+  const long long ghosts = world.sum(sys.ghost_count());
+  const particle_store<D> before = sys.gather();
+  sys.step();
+  const particle_store<D> after = sys.gather();
+  long long candidates = static_cast<long long>(sys.local().candidate_count());
+  long long chunks = static_cast<long long>(sys.local().pair_chunks());
+  candidates = world.sum(candidates);
+  chunks = world.sum(chunks);
+  const long long contacts = sys.contact_count();
+  if (world.rank() != 0) return 0;
+  run_result r;
+  r.contacts = static_cast<std::size_t>(contacts);
+  r.candidates = static_cast<std::size_t>(candidates);  // ghosts' pairs included
+  r.chunks = static_cast<std::size_t>(chunks);
+  r.rebuilds = sys.redistributions();
+  r.particles = after.m.size();
+  r.seconds = std::chrono::duration<double>(t1 - t0).count();
+  r.ke = full_step_ke<D>(before.v, after.v, after.m);
+  r.ranks = world.size();
+  report(o, r);
+  std::printf(
+      "ranks=%d owned_max=%lld ghosts_per_rank=%.6g messages_per_step=%.4g (max %.4g) "
+      "bytes_per_step=%.6g (max %.6g) decompositions=%lld imbalance=%.4f\n",
+      world.size(), owned_max, static_cast<double>(ghosts) / world.size(), messages, messages_max,
+      bytes, bytes_max, sys.decompositions(), sys.imbalance());
+  return 0;
+}
+#endif
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  return examples::guarded_main([&] {
+#if defined(BPCM_HAS_MPI)
+  bpcm::mpi::environment mpi(argc, argv);
+#endif
+  const int rc = examples::guarded_main([&] {
     const options o = parse(argc, argv);
+#if defined(BPCM_HAS_MPI)
+    const bpcm::mpi::communicator world;
+    if (world.size() > 1) return o.dim == 2 ? run_ranks<2>(o, world) : run_ranks<3>(o, world);
+#endif
     return o.dim == 2 ? run<2>(o) : run<3>(o);
   });
+#if defined(BPCM_HAS_MPI)
+  // An error on some ranks only would leave the others waiting in a collective call.
+  if (rc != 0 && bpcm::mpi::communicator{}.size() > 1) MPI_Abort(MPI_COMM_WORLD, rc);
+#endif
+  return rc;
 }
