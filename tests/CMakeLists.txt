@@ -65,7 +65,7 @@ if(TARGET bpcm::cgal)
   target_compile_options(bpcm_test_cgal PRIVATE -O1)
 endif()
 
-# ---- the decomposed engine under mpirun (label mpi: `ctest -L mpi` runs them alone) ----
+# ---- the decomposed engine under mpirun (label mpi: `ctest -L '^mpi$'` runs them alone) ----
 # One executable, started on 1 to 4 ranks (more ranks than this project's 2 cores: OpenMPI's
 # --oversubscribe); each rank runs the one-rank system beside the decomposed one and compares.
 if(TARGET bpcm::mpi)
@@ -76,6 +76,9 @@ if(TARGET bpcm::mpi)
     set_target_properties(bpcm_test_mpi PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   endif()
   target_link_libraries(bpcm_test_mpi PRIVATE doctest::doctest bpcm::mpi)
+  if(OpenMP_CXX_FOUND)
+    target_link_libraries(bpcm_test_mpi PRIVATE OpenMP::OpenMP_CXX)  # ranks × threads
+  endif()
   target_compile_options(bpcm_test_mpi PRIVATE ${bpcm_warnings})
   foreach(ranks 1 2 3 4)
     add_test(NAME mpi_ranks_${ranks}
@@ -89,7 +92,8 @@ if(TARGET bpcm::mpi)
     endif()
     set_tests_properties(mpi_ranks_${ranks} PROPERTIES LABELS "mpi;no_sanitize" PROCESSORS ${slots}
       TIMEOUT 600
-      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+      ENVIRONMENT
+      "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
   endforeach()
 endif()
 

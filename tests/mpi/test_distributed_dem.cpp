@@ -8,6 +8,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <bpcm/core/parallel.hpp>
 #include <bpcm/detect/pocm.hpp>
 #include <bpcm/law/brittle_mohr_coulomb.hpp>
 #include <bpcm/law/linear_spring_dashpot.hpp>
@@ -90,6 +91,12 @@ chute_system chute() {
   sys.set_time_step(1e-4, true);
   return sys;
 }
+
+#if defined(_OPENMP)
+constexpr bool omp_enabled = true;
+#else
+constexpr bool omp_enabled = false;
+#endif
 
 template <int D>
 struct mismatch {
@@ -181,6 +188,29 @@ TEST_CASE("a periodic 3D chute layer is bit-identical on any number of ranks") {
   CHECK(across);  // pairs across the periodic faces
   CHECK(one.rebuilds() > 3);
   CHECK(many.redistributions() == one.rebuilds());  // the rebuilds in step with one rank
+}
+
+TEST_CASE("ranks × threads: two OpenMP threads per rank give the one-rank, one-thread result") {
+  mpi::communicator world;
+  const long steps = 300;
+  chute_system one = chute();
+  for (long s = 0; s < steps; ++s) one.step();
+  const long min_iterations = parallel_min_iterations;
+  // Two threads per rank where the ranks leave a core for them (1 or 2 ranks on this project's
+  // 2-core machine); on more ranks the case runs one thread per rank.
+  const int threads = world.size() <= 2 ? 2 : 1;
+#if defined(_OPENMP)
+  omp_set_num_threads(threads);
+#endif
+  parallel_min_iterations = 1;  // thread even this small scene's loops
+  mpi::distributed_dem<3, linear_spring_dashpot, no_damping, pocm> many(world, chute());
+  for (long s = 0; s < steps; ++s) many.step();
+  parallel_min_iterations = min_iterations;
+  CHECK(parallel_threads() == (omp_enabled ? threads : 1));
+#if defined(_OPENMP)
+  omp_set_num_threads(1);
+#endif
+  check_identical(many.gather_system().particles, one.particles);
 }
 
 TEST_CASE("a run gathered on P ranks continues on one rank and on P − 1 ranks bit for bit") {

@@ -13,6 +13,7 @@
 ///     force sum runs over the same contacts in the same order as on one rank;
 ///   - a pair's force and state are functions of the two particles alone, so a pair across two
 ///     ranks is computed on both, identically (the "full" ghost scheme, no force is sent back);
+///     pairs of two ghosts are not computed (particle_phase::ghost);
 ///   - the Verlet rebuilds happen at the same steps as on one rank (any rank's skin trigger
 ///     rebuilds all), which keeps the periodic wrap of the positions, done at rebuilds, in step.
 ///
@@ -70,7 +71,8 @@ class distributed_dem {
     require(local_.sort_every == 0, "bpcm: distributed_dem needs sort_every = 0 (got ",
             local_.sort_every,
             "): the store is kept in the order of the global ids; sort the scene before");
-    require(local_.scene_ids.empty(), "bpcm: distributed_dem: the scene is already a rank's part");
+    require(local_.scene_ids.empty() && local_.ghost.empty(),
+            "bpcm: distributed_dem: the scene is already a rank's part");
     const index n = local_.particles.size();
     global_count_ = comm_.sum(static_cast<long long>(n)) / comm_.size();
     require(comm_.sum(static_cast<long long>(n)) == global_count_ * comm_.size(),
@@ -197,6 +199,7 @@ class distributed_dem {
     comm_.broadcast(whole, 0);
     system out = local_;
     out.scene_ids.clear();
+    out.ghost.clear();
     out.particles = particle_store<D>{};
     const auto n = whole.get<long long>();
     for (long long i = 0; i < n; ++i) add_record(out.particles, whole.get<record>());
@@ -488,6 +491,10 @@ class distributed_dem {
       key.a = local_of(k.a);
       if (k.kind == contact_kind::particle_particle) {
         key.b = local_of(k.b);
+        // A pair of two ghosts is not computed here (particle_phase::ghost).
+        if (key.b != no_index && owner_[static_cast<std::size_t>(key.a)] != comm_.rank() &&
+            owner_[static_cast<std::size_t>(key.b)] != comm_.rank())
+          continue;
         if (key.b == no_index) {
           bool bond = false;
           if constexpr (contact_law_traits<Law, D>::bondable) bond = Law::template intact<D>(st);
@@ -506,6 +513,8 @@ class distributed_dem {
     for (const auto& [k, st] : kept) keys.push_back(k), sts.push_back(st);
     local_.particles = std::move(store);
     local_.scene_ids = ids_;
+    local_.ghost.resize(owner_.size());
+    for (std::size_t i = 0; i < owner_.size(); ++i) local_.ghost[i] = owner_[i] != comm_.rank();
     local_.restore(keyed(keys, sts));
     fresh_ = true;
   }

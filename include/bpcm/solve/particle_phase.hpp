@@ -105,6 +105,9 @@ class particle_phase {
   /// then the larger scene's, so every force sum has the order it has there. Empty: the store
   /// is the whole scene.
   std::vector<index> scene_ids;
+  /// With scene_ids: 1 for the particles that are only copies here (a rank's ghosts), whose
+  /// pairs with each other are not detected (their forces are the owners' business). Empty: none.
+  std::vector<std::uint8_t> ghost;
 
   explicit particle_phase(BroadPhase b = BroadPhase{}) : broad(b) {}
 
@@ -571,7 +574,10 @@ class particle_phase {
     if (box.any())
       for (auto& x : ps.x) box.wrap(x);
     facet_boxes<D>(s.nodes.x, s.facets, boxes_);
-    const auto keep = [&ps](index a, index b) {
+    const bool ghosts = !ghost.empty();
+    const auto keep = [&ps, ghosts, this](index a, index b) {
+      if (ghosts && ghost[static_cast<std::size_t>(a)] && ghost[static_cast<std::size_t>(b)])
+        return false;
       return !(ps.fixed[a] == frozen_particle && ps.fixed[b] == frozen_particle);
     };
     if (box.any()) {
