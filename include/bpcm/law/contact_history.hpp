@@ -61,6 +61,16 @@ class contact_history {
     states_.insert(states_.begin() + pos, s);
   }
 
+  /// The history of `keys` (sorted, without duplicates) with their `states`, one each.
+  static contact_history of(std::span<const contact_key> keys, std::span<const State> states) {
+    require(keys.size() == states.size(), "contact_history: ", keys.size(), " keys but ",
+            states.size(), " states");
+    contact_history h;
+    h.merge(keys);
+    std::copy(states.begin(), states.end(), h.states_.begin());
+    return h;
+  }
+
   /// Makes `keys` (sorted, without duplicates) the contact set: persisting contacts keep their
   /// state, new ones start from `fresh`, vanished ones are dropped.
   void merge(std::span<const contact_key> keys, const State& fresh = State{}) {

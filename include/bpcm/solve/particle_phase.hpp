@@ -166,8 +166,8 @@ class particle_phase {
       (pair ? pair_keys : block_keys).push_back(k);
       (pair ? pair_states : block_states).push_back(h.state(i));
     }
-    waiting_ = keyed(pair_keys, pair_states);
-    block_history_ = keyed(block_keys, block_states);
+    waiting_ = contact_history<state>::of(pair_keys, pair_states);
+    block_history_ = contact_history<state>::of(block_keys, block_states);
     pairs_ = {};
     block_contacts_.clear();
     invalidate();
@@ -409,7 +409,7 @@ class particle_phase {
         std::vector<contact_key> keys;
         std::vector<state> states;
         for (const auto& it : items) keys.push_back(it.first), states.push_back(it.second);
-        return keyed(keys, states);
+        return contact_history<state>::of(keys, states);
       };
       block_history_ = renumber(block_history_, false);
       waiting_ = renumber(waiting_, true);
@@ -545,14 +545,6 @@ class particle_phase {
   }
 
  private:
-  static contact_history<state> keyed(const std::vector<contact_key>& keys,
-                                      const std::vector<state>& states) {
-    contact_history<state> out;
-    out.merge(keys);
-    for (std::size_t i = 0; i < keys.size(); ++i) out.state(static_cast<index>(i)) = states[i];
-    return out;
-  }
-
   static double reduced_mass(const particle_store<D>& ps, index a, index b) {
     const double ma = ps.m[a], mb = ps.m[b];
     if (ps.fixed[a] && !ps.fixed[b]) return mb;
