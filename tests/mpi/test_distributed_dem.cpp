@@ -287,6 +287,65 @@ TEST_CASE(
   }
 }
 
+/// The particles of `whole` whose ids are listed, in that order (the rest of the scene kept).
+template <class System>
+System part_of(System whole, const std::vector<bpcm::index>& ids) {
+  const auto pick = [&ids](auto& v) {
+    std::remove_reference_t<decltype(v)> kept;
+    for (bpcm::index i : ids) kept.push_back(v[static_cast<std::size_t>(i)]);
+    v = std::move(kept);
+  };
+  particle_store<3>& ps = whole.particles;
+  pick(ps.x), pick(ps.v), pick(ps.q), pick(ps.w), pick(ps.r), pick(ps.m), pick(ps.inertia);
+  pick(ps.f), pick(ps.torque), pick(ps.material), pick(ps.fixed);
+  return whole;
+}
+
+TEST_CASE("a scene built in parts, no rank holding the whole, runs as the whole scene") {
+  mpi::communicator world;
+  const long steps = 300;
+  chute_system one = chute();
+  for (long s = 0; s < steps; ++s) one.step();
+  // Rank r builds every P-th particle, from the r-th: parts scattered over the whole layer.
+  std::vector<bpcm::index> ids;
+  for (bpcm::index i = world.rank(); i < one.particles.size(); i += world.size()) ids.push_back(i);
+  chute_system part = part_of(chute(), ids);
+  CHECK(part.particles.size() == static_cast<bpcm::index>(ids.size()));
+  mpi::distributed_dem<3, linear_spring_dashpot, no_damping, pocm> many(world, std::move(part),
+                                                                        ids);
+  CHECK(many.global_count() == one.particles.size());
+  for (long s = 0; s < steps; ++s) many.step();
+  check_identical(many.gather_system().particles, one.particles);
+  // Parts that claim one id twice, or ids out of order, are refused on every rank.
+  std::vector<bpcm::index> backwards(ids.rbegin(), ids.rend());
+  CHECK_THROWS_WITH_AS((mpi::distributed_dem<3, linear_spring_dashpot, no_damping, pocm>(
+                           world, part_of(chute(), backwards), backwards)),
+                       doctest::Contains("must ascend"), bpcm::error);
+  std::vector<bpcm::index> first_twice = ids;
+  first_twice.front() = 0;  // on every rank but 0 another rank's particle
+  if (world.size() > 1)
+    CHECK_THROWS_WITH_AS((mpi::distributed_dem<3, linear_spring_dashpot, no_damping, pocm>(
+                             world, part_of(chute(), ids), first_twice)),
+                         doctest::Contains("more than one part"), bpcm::error);
+}
+
+TEST_CASE("a bond between particles of two ranks beyond the ghost reach stops every rank") {
+  mpi::communicator world;
+  column_system sys;
+  for (int i = 0; i < 40; ++i) sys.particles.add(vec<2>(0.25 * i, 0.0), 0.1, 2500.0);
+  sys.set_contact(0, 0, brittle_mohr_coulomb::from(rock()));
+  sys.bond(0, 39);  // 9.75 m apart: the two ends of the row go to different ranks
+  sys.skin = verlet_skin<2>(0.01);
+  sys.set_time_step(1e-5, true);
+  if (world.size() == 1) {
+    CHECK_NOTHROW(mpi::distributed_dem<2, brittle_mohr_coulomb, no_damping, pocm>(world, sys));
+  } else {
+    CHECK_THROWS_WITH_AS(
+        (mpi::distributed_dem<2, brittle_mohr_coulomb, no_damping, pocm>(world, sys)),
+        doctest::Contains("reaches beyond the ghost layer"), bpcm::error);
+  }
+}
+
 TEST_CASE("distributed_dem refuses a scene it cannot keep in the one-rank order") {
   mpi::communicator world;
   chute_system sys = chute();

@@ -38,6 +38,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -66,13 +67,7 @@ class distributed_dem {
   /// contact states and its clock.
   distributed_dem(communicator comm, system whole, settings s = {})
       : comm_(comm), settings_(s), local_(std::move(whole)) {
-    require(s.rebalance_threshold >= 1.0,
-            "bpcm: distributed_dem rebalance_threshold must be >= 1, got ", s.rebalance_threshold);
-    require(local_.sort_every == 0, "bpcm: distributed_dem needs sort_every = 0 (got ",
-            local_.sort_every,
-            "): the store is kept in the order of the global ids; sort the scene before");
-    require(local_.scene_ids.empty() && local_.ghost.empty(),
-            "bpcm: distributed_dem: the scene is already a rank's part");
+    check_scene(s);
     const index n = local_.particles.size();
     global_count_ = comm_.sum(static_cast<long long>(n)) / comm_.size();
     require(comm_.sum(static_cast<long long>(n)) == global_count_ * comm_.size(),
@@ -83,6 +78,47 @@ class distributed_dem {
     std::iota(ids_.begin(), ids_.end(), index{0});
     owner_.assign(static_cast<std::size_t>(n), comm_.rank());
     redistribute(/*whole scene on every rank*/ true);
+  }
+
+  /// Decomposes a scene built in parts, so that no rank holds the whole of it: `part` has this
+  /// rank's share of the particles, whose global ids are `ids` (ascending; the ranks' parts
+  /// together hold every id of 0 … N − 1 once), and the whole scene's blocks, contact table,
+  /// settings and clock, the same on every rank. Bonds and contact states between particles of
+  /// one part are kept; a bond between two parts is not expressible (build its particles in one
+  /// part). A time step left unset (on every rank) becomes the stable step of the whole scene.
+  distributed_dem(communicator comm, system part, std::vector<index> ids, settings s = {})
+      : comm_(comm), settings_(s), local_(std::move(part)) {
+    check_scene(s);
+    const index n = local_.particles.size();
+    // Every check is agreed by all ranks before one of them stops, so that none is left waiting.
+    std::string problem;
+    if (static_cast<index>(ids.size()) != n)
+      problem = detail::concat("bpcm: distributed_dem: ", ids.size(), " global ids for the ", n,
+                               " particles of rank ", comm_.rank(), "'s part");
+    for (std::size_t i = 1; i < ids.size() && problem.empty(); ++i)
+      if (ids[i] <= ids[i - 1])
+        problem = detail::concat("bpcm: distributed_dem: the global ids of rank ", comm_.rank(),
+                                 "'s part must ascend, got ", ids[i], " after ", ids[i - 1]);
+    require(!comm_.any(!problem.empty()),
+            problem.empty() ? std::string("bpcm: distributed_dem: another rank's part is malformed")
+                            : problem);
+    global_count_ = comm_.sum(static_cast<long long>(n));
+    const bool out_of_range =
+        !ids.empty() && (ids.front() < 0 || static_cast<long long>(ids.back()) >= global_count_);
+    require(!comm_.any(out_of_range), "bpcm: distributed_dem: global ids must lie in [0, ",
+            global_count_, "), the particles of all parts");
+    const double dt = local_.time_step();
+    require(comm_.min(dt) == comm_.max(dt),
+            "bpcm: distributed_dem: the parts have different time steps (", dt, " s on rank ",
+            comm_.rank(), ")");
+    ids_ = std::move(ids);
+    owner_.assign(static_cast<std::size_t>(n), comm_.rank());
+    redistribute(false);
+    // Each id arrives at its owner once per part that holds it.
+    bool twice = false;
+    for (std::size_t i = 1; i < ids_.size(); ++i) twice = twice || ids_[i] == ids_[i - 1];
+    require(!comm_.any(twice), "bpcm: distributed_dem: a global id is in more than one part");
+    if (dt <= 0.0) local_.set_time_step(system::default_safety * critical_time_step(), true);
   }
 
   // ---- the run ----
@@ -210,11 +246,21 @@ class distributed_dem {
       keys.push_back(whole.get<contact_key>());
       sts.push_back(whole.get<state>());
     }
-    out.restore(keyed(keys, sts));
+    out.restore(contact_history<state>::of(keys, sts));
     return out;
   }
 
  private:
+  void check_scene(const settings& s) const {
+    require(s.rebalance_threshold >= 1.0,
+            "bpcm: distributed_dem rebalance_threshold must be >= 1, got ", s.rebalance_threshold);
+    require(local_.sort_every == 0, "bpcm: distributed_dem needs sort_every = 0 (got ",
+            local_.sort_every,
+            "): the store is kept in the order of the global ids; sort the scene before");
+    require(local_.scene_ids.empty() && local_.ghost.empty(),
+            "bpcm: distributed_dem: the scene is already a rank's part");
+  }
+
   /// One particle as it travels.
   struct record {
     index id;
@@ -290,12 +336,10 @@ class distributed_dem {
     }
   }
 
-  static contact_history<state> keyed(const std::vector<contact_key>& keys,
-                                      const std::vector<state>& states) {
-    contact_history<state> out;
-    out.merge(keys);
-    for (std::size_t i = 0; i < keys.size(); ++i) out.state(static_cast<index>(i)) = states[i];
-    return out;
+  std::string bond_error(index a, index b, double reach) const {
+    return detail::concat("bpcm: distributed_dem: the bond of particles ", a, " and ", b,
+                          " reaches beyond the ghost layer (", reach, " m) of rank ", comm_.rank(),
+                          ": it would hold one particle and not the other");
   }
 
   /// Where a particle's position counts for ownership: inside the periodic cell.
@@ -367,6 +411,7 @@ class distributed_dem {
   /// with its states, and builds the rank's store from what arrives.
   void redistribute(bool whole_scene) {
     ++redistributions_;
+    std::string bond_problem;  // the first bond this rank finds stretched beyond the reach
     const particle_store<D>& ps = local_.particles;
     const auto n = static_cast<std::size_t>(ps.size());
     // The particles this rank sends: its owned ones (on the first call, the whole scene is on
@@ -409,6 +454,19 @@ class distributed_dem {
           ghosts_of.push_back(r);
       });
       std::sort(ghosts_of.begin(), ghosts_of.end());
+      // An intact bond of i goes with i's packets: its partner's new owner must get one.
+      if constexpr (contact_law_traits<Law, D>::bondable)
+        for (std::size_t s = first[static_cast<std::size_t>(i)];
+             s < first[static_cast<std::size_t>(i) + 1] && bond_problem.empty(); ++s) {
+          const contact_key& k = h.keys()[s];
+          if (k.kind != contact_kind::particle_particle ||
+              !Law::template intact<D>(h.state(static_cast<index>(s))))
+            continue;
+          const int partner = rcb_.owner(wrapped(ps.x[k.b]));
+          if (partner != owner && !std::binary_search(ghosts_of.begin(), ghosts_of.end(), partner))
+            bond_problem = bond_error(ids_[static_cast<std::size_t>(k.a)],
+                                      ids_[static_cast<std::size_t>(k.b)], reach);
+        }
       const auto send = [&](int to, bool owned) {
         byte_buffer& b = out[static_cast<std::size_t>(to)];
         b.put(owned ? 1 : 0);
@@ -498,14 +556,19 @@ class distributed_dem {
         if (key.b == no_index) {
           bool bond = false;
           if constexpr (contact_law_traits<Law, D>::bondable) bond = Law::template intact<D>(st);
-          require(!bond || owner_[static_cast<std::size_t>(key.a)] != comm_.rank(),
-                  "bpcm: distributed_dem: the bond of particles ", k.a, " and ", k.b,
-                  " reaches beyond the ghost layer (", reach, " m) of rank ", comm_.rank());
+          if (bond && owner_[static_cast<std::size_t>(key.a)] == comm_.rank() &&
+              bond_problem.empty())
+            bond_problem = bond_error(k.a, k.b, reach);
           continue;
         }
       }
       kept.push_back({key, st});
     }
+    // Agreed by all ranks, so that none is left waiting in the next reduction.
+    require(!comm_.any(!bond_problem.empty()),
+            bond_problem.empty() ? std::string("bpcm: distributed_dem: a bond reaches beyond the "
+                                               "ghost layer of another rank")
+                                 : bond_problem);
     std::sort(kept.begin(), kept.end(),
               [](const auto& x, const auto& y) { return x.first < y.first; });
     std::vector<contact_key> keys;
@@ -515,7 +578,7 @@ class distributed_dem {
     local_.scene_ids = ids_;
     local_.ghost.resize(owner_.size());
     for (std::size_t i = 0; i < owner_.size(); ++i) local_.ghost[i] = owner_[i] != comm_.rank();
-    local_.restore(keyed(keys, sts));
+    local_.restore(contact_history<state>::of(keys, sts));
     fresh_ = true;
   }
 
