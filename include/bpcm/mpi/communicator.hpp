@@ -171,7 +171,8 @@ class communicator {
   /// (in[k] is sized by the caller): the ghost update of every step.
   void exchange_known(std::span<const int> neighbours, std::vector<byte_buffer>& out,
                       std::vector<byte_buffer>& in) {
-    std::vector<MPI_Request> requests(2 * neighbours.size());
+    std::vector<MPI_Request>& requests = requests_;  // kept: this runs every step
+    requests.resize(2 * neighbours.size());
     std::size_t n = 0;
     for (std::size_t k = 0; k < neighbours.size(); ++k)
       if (in[k].size() > 0)
@@ -242,6 +243,7 @@ class communicator {
   int size_ = 1;
   static constexpr int tag_ = 7100;
   traffic sent_;
+  std::vector<MPI_Request> requests_;
 };
 
 }  // namespace bpcm::mpi

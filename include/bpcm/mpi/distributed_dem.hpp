@@ -586,10 +586,16 @@ class distributed_dem {
   void update_ghosts() {
     if (neighbours_.empty()) return;
     particle_store<D>& ps = local_.particles;
-    std::vector<byte_buffer> out(neighbours_.size()), in(neighbours_.size());
+    // The buffers keep their capacity from step to step: no allocation in the step loop.
+    std::vector<byte_buffer>& out = ghost_out_;
+    std::vector<byte_buffer>& in = ghost_in_;
+    out.resize(neighbours_.size());
+    in.resize(neighbours_.size());
     constexpr std::size_t bytes = sizeof(vec<D>) * 2 + sizeof(rotation<D>) + sizeof(angular<D>);
     for (std::size_t k = 0; k < neighbours_.size(); ++k) {
       const auto r = static_cast<std::size_t>(neighbours_[k]);
+      out[k].clear();
+      in[k].clear();
       for (index i : send_to_[r]) {
         out[k].put(ps.x[i]);
         out[k].put(ps.v[i]);
@@ -615,6 +621,7 @@ class distributed_dem {
   std::vector<int> owner_;  // owner rank of every local particle
   std::vector<std::vector<index>> send_to_, recv_from_;  // per rank: local particles, by id
   std::vector<int> neighbours_;
+  std::vector<byte_buffer> ghost_out_, ghost_in_;  // the ghost update's, by neighbour
   rcb_partition<D> rcb_;
   long long global_count_ = 0;
   long long decompositions_ = 0, redistributions_ = 0;
