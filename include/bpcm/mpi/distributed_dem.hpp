@@ -181,10 +181,7 @@ class distributed_dem {
 
   /// The whole particle store, in the order of the global ids, on `root` (empty elsewhere).
   particle_store<D> gather(int root = 0) {
-    byte_buffer mine;
-    const particle_store<D>& ps = local_.particles;
-    for (index i = 0; i < ps.size(); ++i)
-      if (owns(i)) mine.put(particle_tag), put_particle(mine, ps, i);
+    byte_buffer mine = owned_particles();
     std::vector<byte_buffer> all = comm_.gather(mine, root);
     return assemble(all);
   }
@@ -211,11 +208,8 @@ class distributed_dem {
   /// any number of ranks, with the results of the uninterrupted run (a restart across rank
   /// counts; docs/mpi.md for periodic scenes).
   system gather_system() {
-    byte_buffer mine;
-    const particle_store<D>& ps = local_.particles;
-    for (index i = 0; i < ps.size(); ++i)
-      if (owns(i)) mine.put(particle_tag), put_particle(mine, ps, i);
-    put_states(mine, /*owned only*/ true);
+    byte_buffer mine = owned_particles();
+    put_owned_states(mine);
     std::vector<byte_buffer> all = comm_.gather(mine, 0);
     byte_buffer whole;
     if (comm_.rank() == 0) {
@@ -321,13 +315,22 @@ class distributed_dem {
 
   static constexpr int particle_tag = 1, state_tag = 2;
 
-  /// The states of the pairs whose lower particle this rank owns (owned_only) or holds, and of
-  /// the particle–block contacts of those particles, as tagged entries with global ids.
-  void put_states(byte_buffer& b, bool owned_only) const {
+  /// The particles this rank owns, as tagged records.
+  byte_buffer owned_particles() const {
+    byte_buffer b;
+    const particle_store<D>& ps = local_.particles;
+    for (index i = 0; i < ps.size(); ++i)
+      if (owns(i)) b.put(particle_tag), put_particle(b, ps, i);
+    return b;
+  }
+
+  /// The states of the pairs whose lower particle this rank owns, and of the particle–block
+  /// contacts of its particles, as tagged entries with global ids.
+  void put_owned_states(byte_buffer& b) const {
     const contact_history<state>& h = local_.history();
     for (index j = 0; j < h.size(); ++j) {
       contact_key k = h.keys()[static_cast<std::size_t>(j)];
-      if (owned_only && !owns(k.a)) continue;
+      if (!owns(k.a)) continue;
       k.a = ids_[static_cast<std::size_t>(k.a)];
       if (k.kind == contact_kind::particle_particle) k.b = ids_[static_cast<std::size_t>(k.b)];
       b.put(state_tag);
