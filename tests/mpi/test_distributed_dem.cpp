@@ -173,6 +173,41 @@ TEST_CASE("a bonded column breaking on a fixed block is bit-identical on any num
   }
 }
 
+TEST_CASE("the reactions on a fixed block are one rank's on every rank and balance the impulse") {
+  mpi::communicator world;
+  const long steps = 1200;
+  column_system one = column();
+  mpi::distributed_dem<2, brittle_mohr_coulomb, no_damping, pocm> many(world, column());
+  const double dt = one.time_step();
+  double mass = 0.0;
+  vec<2> p0 = vec<2>::Zero();
+  for (bpcm::index i = 0; i < one.particles.size(); ++i) {
+    mass += one.particles.m[i];
+    p0 += one.particles.m[i] * one.particles.v[i];
+  }
+  long long differ = 0;             // steps at which this rank's reactions are not one rank's
+  vec<2> impulse = vec<2>::Zero();  // of the particles on the block, as the leap-frog kicks
+  for (long s = 0; s < steps; ++s) {
+    one.step();
+    many.step();
+    differ += many.local().block_nodes.f != one.block_nodes.f ? 1 : 0;
+    vec<2> total = vec<2>::Zero();
+    for (const vec<2>& f : many.local().block_nodes.f) total += f;
+    impulse += (s == 0 ? 0.5 : 1.0) * dt * total;  // the first kick is a half one, from rest
+  }
+  CHECK(differ == 0);
+  // Newton's third law over the run: what the block took, the particles lost beyond gravity's
+  // impulse (the pairs' forces cancel), M Δv − M g Δt (N − ½) = −impulse.
+  vec<2> p1 = vec<2>::Zero();
+  for (bpcm::index i = 0; i < one.particles.size(); ++i)
+    p1 += one.particles.m[i] * one.particles.v[i];
+  const vec<2> lost = p1 - p0 - mass * one.gravity * dt * (static_cast<double>(steps) - 0.5);
+  MESSAGE("impulse on the block ", impulse.transpose(), " N s, particles' ", lost.transpose());
+  CHECK((impulse + lost).norm() <= 1e-9 * lost.norm());
+  // The block stopped the column's fall (4 m/s down) and more.
+  CHECK(impulse.y() < -4.0 * mass);
+}
+
 TEST_CASE("a periodic 3D chute layer is bit-identical on any number of ranks") {
   mpi::communicator world;
   const long steps = 600;

@@ -11,6 +11,7 @@
 
 #include "bpcm/block/node_store.hpp"
 #include "bpcm/core/types.hpp"
+#include "bpcm/law/contact_history.hpp"
 #include "bpcm/particle/particle_store.hpp"
 
 namespace bpcm {
@@ -27,6 +28,7 @@ struct facet_rotation {
   std::array<vec<D>, D> arm;
   bool valid = false;
 
+  facet_rotation() = default;
   facet_rotation(const node_store<D>& nodes, const std::array<index, D>& facet_nodes) {
     vec<D> c = vec<D>::Zero();
     for (int a = 0; a < D; ++a) c += nodes.x[facet_nodes[a]];
@@ -91,5 +93,27 @@ void apply_particle_block_force(particle_store<D>& particles, index p, node_stor
   for (int k = 0; k < node_count; ++k) block_nodes.f[nodes[k]] -= weights[k] * force;
 }
 
-/// `force` acts on particle b and its reaction on particle a, both at `point`.
+/// The reaction of one particle–block contact on the block nodes, as it is added: −w_k F on the
+/// feature's nodes, then the reaction couple of the law's torque on the facet (through the
+/// facet's rotation at the contact's evaluation). A value of its own, so that a decomposed run
+/// can add the reactions of every rank's contacts in the one-rank order with the very operations
+/// one rank performs (mpi/distributed_dem.hpp).
+template <int D>
+struct block_reaction {
+  contact_key key;
+  std::array<index, 3> nodes{no_index, no_index, no_index};
+  std::array<double, 3> weights{0.0, 0.0, 0.0};
+  int node_count = 0;
+  vec<D> force = vec<D>::Zero();  ///< the force on the particle
+  bool has_couple = false;
+  angular<D> couple = dimension<D>::zero_angular();  ///< on the facet: −(the particle's torque)
+  std::array<index, D> facet_nodes{};
+  facet_rotation<D> rotation;  ///< valid where has_couple
+
+  void add_to(node_store<D>& block_nodes) const {
+    for (int k = 0; k < node_count; ++k) block_nodes.f[nodes[k]] -= weights[k] * force;
+    if (has_couple) rotation.apply(block_nodes, facet_nodes, couple);
+  }
+};
+
 }  // namespace bpcm

@@ -219,6 +219,29 @@ class communicator {
     return all;
   }
 
+  /// The buffers of all ranks, one after another in rank order, on every rank.
+  byte_buffer all_gather(const byte_buffer& mine) {
+    const int n = count(mine.size());
+    std::vector<int> sizes(static_cast<std::size_t>(size_)), at(static_cast<std::size_t>(size_));
+    MPI_Allgather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, comm_);
+    std::size_t total = 0;
+    for (int r = 0; r < size_; ++r) {
+      at[static_cast<std::size_t>(r)] = count(total);
+      total += static_cast<std::size_t>(sizes[static_cast<std::size_t>(r)]);
+    }
+    byte_buffer all;
+    all.bytes().resize(total);
+    count(total);
+    if (total > 0)
+      MPI_Allgatherv(mine.bytes().data(), n, MPI_BYTE, all.bytes().data(), sizes.data(), at.data(),
+                     MPI_BYTE, comm_);
+    if (n > 0) {
+      sent_.messages += size_ - 1;
+      sent_.bytes += static_cast<long long>(n) * (size_ - 1);
+    }
+    return all;
+  }
+
   /// The bytes of `root` on every rank.
   void broadcast(byte_buffer& b, int root = 0) const {
     long long n = static_cast<long long>(b.size());

@@ -31,8 +31,10 @@
 /// A bond whose partner is beyond the ghost reach of a rank that needs it is an error.
 ///
 /// Blocks (prescribed, rigid) are on every rank, and their motion is computed on every rank.
-/// The reactions in `local().block_nodes.f` are the rank's own contacts' and its ghosts'; they
-/// are not reduced (the coupled model's node sums are not decomposed yet: docs/mpi.md).
+/// The reactions of the particles on them, `local().block_nodes.f`, are those of one rank on
+/// every rank, bit for bit: each rank records the reaction of every contact of its own
+/// particles as it adds it (particle_phase::record_block_reactions), all ranks receive all
+/// records, and each adds them up again from zero in key order, the order of one rank's sum.
 
 #include <algorithm>
 #include <cmath>
@@ -68,6 +70,7 @@ class distributed_dem {
   distributed_dem(communicator comm, system whole, settings s = {})
       : comm_(comm), settings_(s), local_(std::move(whole)) {
     check_scene(s);
+    local_.record_block_reactions = true;
     const index n = local_.particles.size();
     global_count_ = comm_.sum(static_cast<long long>(n)) / comm_.size();
     require(comm_.sum(static_cast<long long>(n)) == global_count_ * comm_.size(),
@@ -89,6 +92,7 @@ class distributed_dem {
   distributed_dem(communicator comm, system part, std::vector<index> ids, settings s = {})
       : comm_(comm), settings_(s), local_(std::move(part)) {
     check_scene(s);
+    local_.record_block_reactions = true;
     const index n = local_.particles.size();
     // Every check is agreed by all ranks before one of them stops, so that none is left waiting.
     std::string problem;
@@ -130,6 +134,7 @@ class distributed_dem {
       redistribute(false);
     fresh_ = false;
     local_.step();
+    add_block_reactions();
     update_ghosts();
   }
 
@@ -230,6 +235,7 @@ class distributed_dem {
     system out = local_;
     out.scene_ids.clear();
     out.ghost.clear();
+    out.record_block_reactions = false;
     out.particles = particle_store<D>{};
     const auto n = whole.get<long long>();
     for (long long i = 0; i < n; ++i) add_record(out.particles, whole.get<record>());
@@ -585,6 +591,26 @@ class distributed_dem {
     fresh_ = true;
   }
 
+  /// The reactions on the blocks of all ranks' contacts, added from zero in key order (global
+  /// particle id, then cell): the operations of one rank's sum, in its order. Without blocks
+  /// (the same on every rank) nothing is exchanged.
+  void add_block_reactions() {
+    if (local_.block_nodes.size() == 0) return;
+    byte_buffer mine;
+    for (block_reaction<D> r : local_.block_reactions()) {
+      if (!owns(r.key.a)) continue;
+      r.key.a = ids_[static_cast<std::size_t>(r.key.a)];
+      mine.put(r);
+    }
+    byte_buffer all = comm_.all_gather(mine);
+    reactions_.clear();
+    while (!all.done()) reactions_.push_back(all.get<block_reaction<D>>());
+    std::sort(reactions_.begin(), reactions_.end(),
+              [](const auto& x, const auto& y) { return x.key < y.key; });
+    local_.block_nodes.clear_forces();
+    for (const block_reaction<D>& r : reactions_) r.add_to(local_.block_nodes);
+  }
+
   /// Owners send the positions and velocities of their particles to the ranks holding ghosts.
   void update_ghosts() {
     if (neighbours_.empty()) return;
@@ -625,6 +651,7 @@ class distributed_dem {
   std::vector<std::vector<index>> send_to_, recv_from_;  // per rank: local particles, by id
   std::vector<int> neighbours_;
   std::vector<byte_buffer> ghost_out_, ghost_in_;  // the ghost update's, by neighbour
+  std::vector<block_reaction<D>> reactions_;       // all ranks', in key order
   rcb_partition<D> rcb_;
   long long global_count_ = 0;
   long long decompositions_ = 0, redistributions_ = 0;

@@ -108,6 +108,9 @@ class particle_phase {
   /// With scene_ids: 1 for the particles that are only copies here (a rank's ghosts), whose
   /// pairs with each other are not detected (their forces are the owners' business). Empty: none.
   std::vector<std::uint8_t> ghost;
+  /// Keep the reactions of the last particle–block force evaluation (block_reactions()), so that
+  /// a decomposed run can add every rank's in the one-rank order.
+  bool record_block_reactions = false;
 
   explicit particle_phase(BroadPhase b = BroadPhase{}) : broad(b) {}
 
@@ -238,6 +241,10 @@ class particle_phase {
     apply_block_forces(s, false);
     ++version_;
   }
+
+  /// The reactions on the block nodes of the last evaluation of the particle–block contacts, in
+  /// key order, as they were added (empty unless record_block_reactions is set).
+  const std::vector<block_reaction<D>>& block_reactions() const { return block_reactions_; }
 
   /// How many particle–block contacts of the last detection touch a node that is not prescribed
   /// (the ones a multi-rate step advances at every block substep).
@@ -884,24 +891,34 @@ class particle_phase {
   }
 
   /// Adds the forces of the evaluated particle–block contacts: to the particles (when
-  /// `on_particles`) and their reactions on the block nodes, in contact order.
+  /// `on_particles`) and their reactions on the block nodes, in contact order (recorded when
+  /// record_block_reactions is set).
   void apply_block_forces(particle_scene<D> s, bool on_particles) {
     particle_store<D>& ps = s.particles;
+    if (record_block_reactions) block_reactions_.clear();
     for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
       const active_contact<D>& c = block_contacts_[i];
       const contact_force<D>& f = block_force_[i];
-      if (on_particles)
-        apply_particle_block_force<D>(ps, c.key.a, s.nodes, c.nodes, c.weights, c.node_count,
-                                      c.point, f.force);
-      else
-        for (int j = 0; j < c.node_count; ++j) s.nodes.f[c.nodes[j]] -= c.weights[j] * f.force;
+      block_reaction<D> r;
+      r.key = c.key;
+      r.nodes = c.nodes;
+      r.weights = c.weights;
+      r.node_count = c.node_count;
+      r.force = f.force;
       // The law's couple on the particle, its reaction on the facet (no net force).
-      if (f.torque != dimension<D>::zero_angular() && c.facet != no_index) {
-        if (on_particles) ps.torque[c.key.a] += f.torque;
-        const auto& nodes = s.facets[static_cast<std::size_t>(c.facet)].nodes;
-        const angular<D> reaction = -f.torque;
-        facet_rotation<D>(s.nodes, nodes).apply(s.nodes, nodes, reaction);
+      r.has_couple = f.torque != dimension<D>::zero_angular() && c.facet != no_index;
+      if (r.has_couple) {
+        r.facet_nodes = s.facets[static_cast<std::size_t>(c.facet)].nodes;
+        r.couple = -f.torque;
+        r.rotation = facet_rotation<D>(s.nodes, r.facet_nodes);
       }
+      if (on_particles) {
+        ps.f[c.key.a] += f.force;
+        ps.torque[c.key.a] += dimension<D>::torque(c.point - ps.x[c.key.a], f.force);
+        if (r.has_couple) ps.torque[c.key.a] += f.torque;
+      }
+      r.add_to(s.nodes);
+      if (record_block_reactions) block_reactions_.push_back(r);
     }
   }
 
@@ -1001,6 +1018,7 @@ class particle_phase {
   std::vector<periodic_pair<D>> pair_candidates_;
   pair_contact_list<D, state> pairs_, spare_;
   std::vector<active_contact<D>> block_contacts_;
+  std::vector<block_reaction<D>> block_reactions_;  // with record_block_reactions
   std::vector<contact_force<D>> block_force_;
   std::vector<char> block_prescribed_;  // per particle–block contact: on prescribed nodes only
   std::vector<contact_key> block_keys_;
