@@ -11,7 +11,8 @@ of the folders on lower lines, never those of its own line or above.
     particle
     couple
     solve
-    io, mpi
+    io
+    mpi
     observe
 
 A module header (include/bpcm/<folder>.hpp) sits on its folder's line, the umbrella
@@ -31,7 +32,8 @@ LAYERS = [
     ["particle"],
     ["couple"],
     ["solve"],
-    ["io", "mpi"],
+    ["io"],
+    ["mpi"],
     ["observe"],
 ]
 RANK = {folder: rank for rank, line in enumerate(LAYERS) for folder in line}

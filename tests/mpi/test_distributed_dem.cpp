@@ -15,7 +15,9 @@
 #include <bpcm/mesh/structured.hpp>
 #include <bpcm/mpi.hpp>
 #include <bpcm/solve/dem_system.hpp>
+#include <filesystem>
 #include <random>
+#include <string>
 #include <vector>
 
 using namespace bpcm;
@@ -274,6 +276,49 @@ TEST_CASE("a run gathered on P ranks continues on one rank and on P − 1 ranks 
     MPI_Comm_free(&sub);
   }
   MPI_Barrier(world.native());
+}
+
+TEST_CASE("a checkpoint file written on P ranks restarts on one rank and on P − 1 ranks") {
+  mpi::communicator world;
+  const long first = 700, then = 700;
+  column_system straight = column();
+  for (long s = 0; s < first + then; ++s) straight.step();
+  mpi::distributed_dem<2, brittle_mohr_coulomb, no_damping, pocm> many(world, column());
+  for (long s = 0; s < first; ++s) many.step();
+  const std::filesystem::path file = std::filesystem::temp_directory_path() /
+                                     ("bpcm_test_mpi_" + std::to_string(world.size()) + ".bpcm");
+  many.write_checkpoint(file);
+  // One rank: the file read into a plain system (every rank of this test reads it).
+  column_system alone;
+  read_checkpoint(alone, file);
+  for (long s = 0; s < then; ++s) alone.step();
+  check_identical(alone.particles, straight.particles);
+  CHECK(alone.block_nodes.f == straight.block_nodes.f);
+  // Q = max(1, P − 1) ranks: rank 0 reads the file for them; the others wait.
+  const int q = std::max(1, world.size() - 1);
+  MPI_Comm sub = MPI_COMM_NULL;
+  MPI_Comm_split(world.native(), world.rank() < q ? 0 : MPI_UNDEFINED, world.rank(), &sub);
+  if (sub != MPI_COMM_NULL) {
+    mpi::distributed_dem<2, brittle_mohr_coulomb, no_damping, pocm> fewer(mpi::communicator(sub),
+                                                                          file);
+    CHECK(fewer.time() == many.time());
+    for (long s = 0; s < then; ++s) fewer.step();
+    const column_system end = fewer.gather_system();
+    check_identical(end.particles, straight.particles);
+    CHECK(fewer.local().block_nodes.f == straight.block_nodes.f);
+    MPI_Comm_free(&sub);
+  }
+  MPI_Barrier(world.native());
+  if (world.rank() == 0) std::filesystem::remove(file);
+  // A file rank 0 cannot read, or cannot write: every rank stops with rank 0's error.
+  using decomposed = mpi::distributed_dem<2, brittle_mohr_coulomb, no_damping, pocm>;
+  CHECK_THROWS_WITH_AS(decomposed(world, std::filesystem::path("/nonexistent/c.bpcm")),
+                       "bpcm: checkpoint /nonexistent/c.bpcm: cannot open for reading",
+                       bpcm::error);
+  CHECK_THROWS_WITH_AS(many.write_checkpoint("/nonexistent/c.bpcm"),
+                       "bpcm: checkpoint /nonexistent/c.bpcm: cannot open /nonexistent/c.bpcm.tmp "
+                       "for writing",
+                       bpcm::error);
 }
 
 TEST_CASE(

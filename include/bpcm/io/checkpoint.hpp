@@ -465,25 +465,37 @@ std::vector<unsigned char> checkpoint_bytes(const model<Config>& m,
 
 namespace detail {
 
+/// What a checkpoint file is: its magic and the format version this build reads (a model's
+/// checkpoint here, a DEM system's in io/dem_checkpoint.hpp).
+struct checkpoint_format {
+  const char* magic;  ///< 8 characters
+  std::uint32_t version;
+  const char* what;  ///< for errors: "a bpcm checkpoint"
+};
+inline constexpr checkpoint_format model_checkpoint_format{checkpoint_magic, checkpoint_version,
+                                                           "a bpcm checkpoint"};
+
 /// The first checks of checkpoint bytes: long enough for a header and a checksum, the magic, the
 /// format version (each failure a bpcm::error naming `source` and the byte).
-inline void check_header(std::span<const unsigned char> bytes, const std::string& source) {
+inline void check_header(std::span<const unsigned char> bytes, const std::string& source,
+                         const checkpoint_format& format = model_checkpoint_format) {
   require(bytes.size() >= checkpoint_header_size + 8, source, ": byte ", bytes.size(),
           ": truncated: ", bytes.size(), " bytes, a checkpoint has at least ",
           checkpoint_header_size + 8);
-  require(std::memcmp(bytes.data(), checkpoint_magic, 8) == 0, source,
-          ": byte 0: not a bpcm checkpoint (no BPCMCKPT magic)");
+  require(std::memcmp(bytes.data(), format.magic, 8) == 0, source, ": byte 0: not ", format.what,
+          " (no ", std::string(format.magic, 8), " magic)");
   std::uint32_t version = 0;
   std::memcpy(&version, bytes.data() + 8, sizeof version);
-  require(version == checkpoint_version, source, ": byte 8: checkpoint format version ", version,
-          ", this build reads version ", checkpoint_version);
+  require(version == format.version, source, ": byte 8: checkpoint format version ", version,
+          ", this build reads version ", format.version);
 }
 
 /// The payload of checkpoint bytes after the checks that need no model: the header's, then the
 /// payload size and the checksum.
-inline std::span<const unsigned char> checked_payload(std::span<const unsigned char> bytes,
-                                                      const std::string& source) {
-  check_header(bytes, source);
+inline std::span<const unsigned char> checked_payload(
+    std::span<const unsigned char> bytes, const std::string& source,
+    const checkpoint_format& format = model_checkpoint_format) {
+  check_header(bytes, source, format);
   std::uint64_t size = 0;
   std::memcpy(&size, bytes.data() + 24, sizeof size);
   const std::size_t body = bytes.size() - checkpoint_header_size - 8;
@@ -545,12 +557,12 @@ inline checkpoint_extras read_checkpoint_extras(const std::filesystem::path& pat
   return extras;
 }
 
-/// Writes the checkpoint atomically: into `<path>.tmp`, flushed to disk, then renamed over
-/// `path`, so that `path` is always either the previous or the new complete checkpoint.
-template <class Config>
-void write_checkpoint(const model<Config>& m, const std::filesystem::path& path,
-                      const checkpoint_extras* extras = nullptr) {
-  const std::vector<unsigned char> bytes = checkpoint_bytes(m, extras);
+namespace detail {
+
+/// Writes `bytes` into `<path>.tmp`, flushed to disk, then renamed over `path`, so that `path`
+/// is always either the previous or the new complete file.
+inline void write_file_atomically(const std::filesystem::path& path,
+                                  const std::vector<unsigned char>& bytes) {
   std::filesystem::path tmp = path;
   tmp += ".tmp";
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
@@ -572,6 +584,16 @@ void write_checkpoint(const model<Config>& m, const std::filesystem::path& path,
   std::filesystem::rename(tmp, path, ec);
   require(!ec, "checkpoint ", path.string(), ": rename from ", tmp.string(),
           " failed: ", ec.message());
+}
+
+}  // namespace detail
+
+/// Writes the checkpoint atomically: into `<path>.tmp`, flushed to disk, then renamed over
+/// `path`, so that `path` is always either the previous or the new complete checkpoint.
+template <class Config>
+void write_checkpoint(const model<Config>& m, const std::filesystem::path& path,
+                      const checkpoint_extras* extras = nullptr) {
+  detail::write_file_atomically(path, checkpoint_bytes(m, extras));
 }
 
 /// Reads a checkpoint file into `m` (see restore_checkpoint), its extras into `extras` if given.

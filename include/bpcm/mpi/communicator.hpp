@@ -39,7 +39,7 @@ class environment {
     int provided = 0;
     MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
     require(provided >= MPI_THREAD_FUNNELED,
-            "bpcm: the MPI library does not provide MPI_THREAD_FUNNELED (level ", provided, ")");
+            "the MPI library does not provide MPI_THREAD_FUNNELED (level ", provided, ")");
   }
   environment(const environment&) = delete;
   environment& operator=(const environment&) = delete;
@@ -59,7 +59,7 @@ class byte_buffer {
   template <class T>
   T get() {
     T value;
-    require(read_ + sizeof(T) <= bytes_.size(), "bpcm: message of ", bytes_.size(),
+    require(read_ + sizeof(T) <= bytes_.size(), "message of ", bytes_.size(),
             " bytes read past its end at byte ", read_);
     std::memcpy(static_cast<void*>(&value), bytes_.data() + read_, sizeof(T));
     read_ += sizeof(T);
@@ -139,7 +139,7 @@ class communicator {
   /// Every rank sends out[r] to rank r and receives in[r] from it (sizes first, then the
   /// bytes to and from the ranks that have any; a rank's own buffer is moved, not sent).
   void exchange(std::vector<byte_buffer>& out, std::vector<byte_buffer>& in) {
-    require(static_cast<int>(out.size()) == size_, "bpcm: exchange of ", out.size(), " buffers on ",
+    require(static_cast<int>(out.size()) == size_, "exchange of ", out.size(), " buffers on ",
             size_, " ranks");
     std::vector<long long> send_size(static_cast<std::size_t>(size_)),
         recv_size(static_cast<std::size_t>(size_));
@@ -256,7 +256,7 @@ class communicator {
 
  private:
   static int count(std::size_t n) {
-    require(n <= static_cast<std::size_t>(std::numeric_limits<int>::max()), "bpcm: message of ", n,
+    require(n <= static_cast<std::size_t>(std::numeric_limits<int>::max()), "message of ", n,
             " bytes is larger than one MPI message holds");
     return static_cast<int>(n);
   }

@@ -22,6 +22,9 @@
 /// overwritten); the ghost update: every owner sends the new positions and velocities of its
 /// particles to the ranks that hold them as ghosts (messages to neighbours only).
 ///
+/// The decomposition itself (regions, ghosts, redistribution, ghost update) is mpi/decomposed.hpp,
+/// which distributed_model shares; this file is its host for a dem_system.
+///
 /// Redistribution at a rebuild: the regions are recursive coordinate bisection (mpi/rcb.hpp),
 /// weighted by 1 + the number of contacts of each particle, computed again when the heaviest
 /// rank carries more than `rebalance_threshold` × the mean weight. Every particle goes to its
@@ -36,52 +39,69 @@
 /// particles as it adds it (particle_phase::record_block_reactions), all ranks receive all
 /// records, and each adds them up again from zero in key order, the order of one rank's sum.
 
-#include <algorithm>
-#include <cmath>
-#include <limits>
-#include <numeric>
+#include <exception>
+#include <filesystem>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "bpcm/core/error.hpp"
-#include "bpcm/law/contact_history.hpp"
+#include "bpcm/io/dem_checkpoint.hpp"
 #include "bpcm/mpi/communicator.hpp"
-#include "bpcm/mpi/rcb.hpp"
+#include "bpcm/mpi/decomposed.hpp"
 #include "bpcm/solve/dem_system.hpp"
 
 namespace bpcm::mpi {
 
+/// How mpi::decomposed reaches into a dem_system.
+template <int D, class Law, damping_policy Damping, class BroadPhase>
+struct dem_host {
+  using system = dem_system<D, Law, Damping, BroadPhase>;
+  static constexpr int dim = D;
+  using state = typename system::state;
+  using law = Law;
+  using extra = no_extra;
+
+  static const periodic_box<D>& box(const system& s) { return s.box; }
+  static double reach_margin(const system& s) { return s.skin.margin(s.contact_tolerance); }
+  static bool needs_rebuild(const system& s) {
+    return s.skin.needs_rebuild(s.particles.x, s.block_nodes.x);
+  }
+  static extra extra_of(const system&, index) { return {}; }
+  static double time_step(const system& s) { return s.time_step(); }
+  static void install(system& s, particle_store<D> store, std::vector<extra>,
+                      std::vector<index> ids, std::vector<std::uint8_t> ghost,
+                      contact_history<state> history) {
+    s.particles = std::move(store);
+    // A rank's part records its reactions for the exchange; the whole scene adds its own.
+    s.record_block_reactions = !ids.empty();
+    s.scene_ids = std::move(ids);
+    s.ghost = std::move(ghost);
+    s.restore(history);
+  }
+  static void check(const system& s) {
+    require(s.sort_every == 0, "distributed_dem needs sort_every = 0 (got ", s.sort_every,
+            "): the store is kept in the order of the global ids; sort the scene before");
+    require(s.scene_ids.empty() && s.ghost.empty(),
+            "distributed_dem: the scene is already a rank's part");
+  }
+};
+
 template <int D, class Law, damping_policy Damping = no_damping, class BroadPhase = brute_force>
-class distributed_dem {
+class distributed_dem : public decomposed<dem_host<D, Law, Damping, BroadPhase>> {
+  using base = decomposed<dem_host<D, Law, Damping, BroadPhase>>;
+
  public:
   using system = dem_system<D, Law, Damping, BroadPhase>;
   using state = typename system::state;
-
-  struct settings {
-    /// Decompose again when the heaviest rank's weight exceeds this × the mean (checked at
-    /// every rebuild); the regions of the first rebuild are always computed.
-    double rebalance_threshold = 1.1;
-  };
+  using typename base::settings;
 
   /// Decomposes `whole`, the complete scene, which every rank builds identically (particles,
   /// blocks, contact table, bonds, time step and settings). A scene that has run keeps its
-  /// contact states and its clock.
+  /// contact states and its clock; one without a time step takes its stable step.
   distributed_dem(communicator comm, system whole, settings s = {})
-      : comm_(comm), settings_(s), local_(std::move(whole)) {
-    check_scene(s);
-    local_.record_block_reactions = true;
-    const index n = local_.particles.size();
-    global_count_ = comm_.sum(static_cast<long long>(n)) / comm_.size();
-    require(comm_.sum(static_cast<long long>(n)) == global_count_ * comm_.size(),
-            "bpcm: distributed_dem: the ranks built scenes of different sizes (", n,
-            " particles here)");
-    if (local_.time_step() <= 0.0) local_.use_stable_time_step();
-    ids_.resize(static_cast<std::size_t>(n));
-    std::iota(ids_.begin(), ids_.end(), index{0});
-    owner_.assign(static_cast<std::size_t>(n), comm_.rank());
-    redistribute(/*whole scene on every rank*/ true);
-  }
+      : base(comm, with_step(std::move(whole)), s, "distributed_dem") {}
 
   /// Decomposes a scene built in parts, so that no rank holds the whole of it: `part` has this
   /// rank's share of the particles, whose global ids are `ids` (ascending; the ranks' parts
@@ -90,573 +110,105 @@ class distributed_dem {
   /// one part are kept; a bond between two parts is not expressible (build its particles in one
   /// part). A time step left unset (on every rank) becomes the stable step of the whole scene.
   distributed_dem(communicator comm, system part, std::vector<index> ids, settings s = {})
-      : comm_(comm), settings_(s), local_(std::move(part)) {
-    check_scene(s);
-    local_.record_block_reactions = true;
-    const index n = local_.particles.size();
-    // Every check is agreed by all ranks before one of them stops, so that none is left waiting.
-    std::string problem;
-    if (static_cast<index>(ids.size()) != n)
-      problem = detail::concat("bpcm: distributed_dem: ", ids.size(), " global ids for the ", n,
-                               " particles of rank ", comm_.rank(), "'s part");
-    for (std::size_t i = 1; i < ids.size() && problem.empty(); ++i)
-      if (ids[i] <= ids[i - 1])
-        problem = detail::concat("bpcm: distributed_dem: the global ids of rank ", comm_.rank(),
-                                 "'s part must ascend, got ", ids[i], " after ", ids[i - 1]);
-    require(!comm_.any(!problem.empty()),
-            problem.empty() ? std::string("bpcm: distributed_dem: another rank's part is malformed")
-                            : problem);
-    global_count_ = comm_.sum(static_cast<long long>(n));
-    const bool out_of_range =
-        !ids.empty() && (ids.front() < 0 || static_cast<long long>(ids.back()) >= global_count_);
-    require(!comm_.any(out_of_range), "bpcm: distributed_dem: global ids must lie in [0, ",
-            global_count_, "), the particles of all parts");
-    const double dt = local_.time_step();
-    require(comm_.min(dt) == comm_.max(dt),
-            "bpcm: distributed_dem: the parts have different time steps (", dt, " s on rank ",
-            comm_.rank(), ")");
-    ids_ = std::move(ids);
-    owner_.assign(static_cast<std::size_t>(n), comm_.rank());
-    redistribute(false);
-    // Each id arrives at its owner once per part that holds it.
-    bool twice = false;
-    for (std::size_t i = 1; i < ids_.size(); ++i) twice = twice || ids_[i] == ids_[i - 1];
-    require(!comm_.any(twice), "bpcm: distributed_dem: a global id is in more than one part");
-    if (dt <= 0.0) local_.set_time_step(system::default_safety * critical_time_step(), true);
+      : base(comm, std::move(part), std::move(ids), s, "distributed_dem") {
+    if (this->local_.time_step() <= 0.0)
+      this->local_.set_time_step(system::default_safety * critical_time_step(), true);
   }
+
+  /// Decomposes the scene of a checkpoint file (io/dem_checkpoint.hpp), written by
+  /// write_checkpoint on any number of ranks or by a one-rank system: rank 0 reads it and every
+  /// rank restores it, with the same checks and, for a bad file, the same `bpcm:` error on
+  /// every rank.
+  distributed_dem(communicator comm, const std::filesystem::path& path, settings s = {},
+                  BroadPhase broad = BroadPhase{})
+      : base(comm, read_whole(comm, path, broad), s, "distributed_dem") {}
 
   // ---- the run ----
 
   void step() {
-    // Just distributed (the local system rebuilds at this step anyway), or any rank's skin says
-    // its candidates are stale: every rank rebuilds, as one rank would.
-    if (!fresh_ && comm_.any(local_.skin.needs_rebuild(local_.particles.x, local_.block_nodes.x)))
-      redistribute(false);
-    fresh_ = false;
-    local_.step();
-    add_block_reactions();
-    update_ghosts();
+    this->redistribute_if_due();
+    system& sys = this->local_;
+    sys.step();
+    // The reactions on the blocks: every rank's, from zero, in the one-rank order.
+    if (sys.block_nodes.size() > 0) {
+      sys.block_nodes.clear_forces();
+      this->add_block_reactions(sys.block_nodes, sys.block_reactions());
+    }
+    this->update_ghosts();
   }
 
   /// Steps until `t_end` (the last step ends within half a step of it), as dem_system does.
   void run_until(double t_end) {
-    while (local_.time < t_end - 0.5 * local_.time_step()) step();
+    while (this->local_.time < t_end - 0.5 * this->local_.time_step()) step();
   }
 
-  double time() const { return local_.time; }
-  double time_step() const { return local_.time_step(); }
+  double time_step() const { return this->local_.time_step(); }
 
   /// The smallest spring limit of all ranks: every particle's own estimate is complete on its
   /// owner, and a ghost's partial one is never below it.
-  double critical_time_step() { return comm_.min(local_.critical_time_step()); }
+  double critical_time_step() { return this->comm_.min(this->local_.critical_time_step()); }
 
   void set_time_step(double dt, bool force = false) {
     if (!force) {
       const double crit = critical_time_step();
-      require(dt <= crit, "bpcm: time step ", dt, " s exceeds the stable estimate ", crit,
+      require(dt <= crit, "time step ", dt, " s exceeds the stable estimate ", crit,
               " s of the particle contacts");
     }
-    local_.set_time_step(dt, true);
-  }
-
-  // ---- what a rank holds ----
-
-  /// This rank's system: its particles (owned first or not: see owns()) and ghosts, in the
-  /// order of their global ids.
-  system& local() { return local_; }
-  const system& local() const { return local_; }
-  /// Global id of every particle of local().
-  const std::vector<index>& ids() const { return ids_; }
-  bool owns(index i) const { return owner_[static_cast<std::size_t>(i)] == comm_.rank(); }
-  index owned_count() const {
-    return static_cast<index>(std::count(owner_.begin(), owner_.end(), comm_.rank()));
-  }
-  index ghost_count() const { return local_.particles.size() - owned_count(); }
-  long long global_count() const { return global_count_; }
-  /// Decompositions computed so far (the first one included).
-  long long decompositions() const { return decompositions_; }
-  /// Redistributions so far, the first one included: the Verlet rebuilds of the run.
-  long long redistributions() const { return redistributions_; }
-  /// Heaviest rank's weight / mean weight at the last redistribution.
-  double imbalance() const { return imbalance_; }
-  const rcb_partition<D>& partition() const { return rcb_; }
-  communicator& comm() { return comm_; }
-
-  // ---- reductions in the one-rank order ----
-
-  /// The whole particle store, in the order of the global ids, on `root` (empty elsewhere).
-  particle_store<D> gather(int root = 0) {
-    byte_buffer mine = owned_particles();
-    std::vector<byte_buffer> all = comm_.gather(mine, root);
-    return assemble(all);
+    this->local_.set_time_step(dt, true);
   }
 
   /// Kinetic energy of all particles, summed in the one-rank order (every rank gets it).
   double kinetic_energy() {
     double e = 0.0;
-    particle_store<D> whole = gather(0);
-    if (comm_.rank() == 0) e = whole.kinetic_energy();
-    comm_.broadcast(e, 0);
+    particle_store<D> whole = this->gather(0);
+    if (this->comm_.rank() == 0) e = whole.kinetic_energy();
+    this->comm_.broadcast(e, 0);
     return e;
   }
 
-  /// Number of contacts of the last step (pairs counted on the owner of their lower-id particle,
-  /// particle–block contacts on the particle's owner).
-  long long contact_count() const {
-    long long n = 0;
-    for (const auto& c : local_.contacts()) n += owns(c.key.a) ? 1 : 0;
-    return comm_.sum(n);
-  }
-
-  /// The whole scene as one system on every rank, in the order of the global ids, with its
-  /// contact states, clock and time steps: it continues on one rank, or is decomposed again on
-  /// any number of ranks, with the results of the uninterrupted run (a restart across rank
-  /// counts; docs/mpi.md for periodic scenes).
-  system gather_system() {
-    byte_buffer mine = owned_particles();
-    put_owned_states(mine);
-    std::vector<byte_buffer> all = comm_.gather(mine, 0);
-    byte_buffer whole;
-    if (comm_.rank() == 0) {
-      // Re-pack as one rank's message: particles, then states, in global order.
-      std::vector<record> records;
-      std::vector<std::pair<contact_key, state>> states;
-      for (byte_buffer& b : all) read_part(b, records, states);
-      std::sort(records.begin(), records.end(),
-                [](const record& x, const record& y) { return x.id < y.id; });
-      std::sort(states.begin(), states.end(),
-                [](const auto& x, const auto& y) { return x.first < y.first; });
-      whole.put(static_cast<long long>(records.size()));
-      for (const record& r : records) whole.put(r);
-      whole.put(static_cast<long long>(states.size()));
-      for (const auto& [k, st] : states) whole.put(k), whole.put(st);
-    }
-    comm_.broadcast(whole, 0);
-    system out = local_;
-    out.scene_ids.clear();
-    out.ghost.clear();
-    out.record_block_reactions = false;
-    out.particles = particle_store<D>{};
-    const auto n = whole.get<long long>();
-    for (long long i = 0; i < n; ++i) add_record(out.particles, whole.get<record>());
-    const auto m = whole.get<long long>();
-    std::vector<contact_key> keys;
-    std::vector<state> sts;
-    for (long long i = 0; i < m; ++i) {
-      keys.push_back(whole.get<contact_key>());
-      sts.push_back(whole.get<state>());
-    }
-    out.restore(contact_history<state>::of(keys, sts));
-    return out;
+  /// Writes the whole scene's checkpoint (io/dem_checkpoint.hpp) from rank 0, the file one rank
+  /// would write: `distributed_dem(comm, path)` reads it on any number of ranks, and
+  /// read_checkpoint reads it into a one-rank system. Collective; a failure to write stops
+  /// every rank with rank 0's `bpcm:` error, and the previous file at `path` is kept.
+  void write_checkpoint(const std::filesystem::path& path) {
+    const system whole = this->gather_system_on(0, false);
+    std::string problem;
+    if (this->comm_.rank() == 0) try {
+        bpcm::write_checkpoint(whole, path);
+      } catch (const std::exception& e) {
+        problem = e.what();
+      }
+    this->agree_on(problem, 0);
   }
 
  private:
-  void check_scene(const settings& s) const {
-    require(s.rebalance_threshold >= 1.0,
-            "bpcm: distributed_dem rebalance_threshold must be >= 1, got ", s.rebalance_threshold);
-    require(local_.sort_every == 0, "bpcm: distributed_dem needs sort_every = 0 (got ",
-            local_.sort_every,
-            "): the store is kept in the order of the global ids; sort the scene before");
-    require(local_.scene_ids.empty() && local_.ghost.empty(),
-            "bpcm: distributed_dem: the scene is already a rank's part");
+  static system with_step(system whole) {
+    if (whole.time_step() <= 0.0) whole.use_stable_time_step();
+    return whole;
   }
 
-  /// One particle as it travels.
-  struct record {
-    index id;
-    vec<D> x, v;
-    rotation<D> q;
-    angular<D> w;
-    double r, m, inertia;
-    int material;
-    std::uint8_t fixed;
-  };
-
-  static void put_particle(byte_buffer& b, const particle_store<D>& ps, index i, index id) {
-    b.put(record{id, ps.x[i], ps.v[i], ps.q[i], ps.w[i], ps.r[i], ps.m[i], ps.inertia[i],
-                 ps.material[i], ps.fixed[i]});
-  }
-  void put_particle(byte_buffer& b, const particle_store<D>& ps, index i) const {
-    put_particle(b, ps, i, ids_[static_cast<std::size_t>(i)]);
-  }
-
-  static void add_record(particle_store<D>& ps, const record& r) {
-    ps.x.push_back(r.x);
-    ps.v.push_back(r.v);
-    ps.q.push_back(r.q);
-    ps.w.push_back(r.w);
-    ps.r.push_back(r.r);
-    ps.m.push_back(r.m);
-    ps.inertia.push_back(r.inertia);
-    ps.f.push_back(vec<D>::Zero());
-    ps.torque.push_back(dimension<D>::zero_angular());
-    ps.material.push_back(r.material);
-    ps.fixed.push_back(r.fixed);
-  }
-
-  /// A gathered message: particle records, then (key, state) entries with global ids.
-  static void read_part(byte_buffer& b, std::vector<record>& records,
-                        std::vector<std::pair<contact_key, state>>& states) {
-    while (!b.done()) {
-      const auto tag = b.get<int>();
-      if (tag == particle_tag) {
-        records.push_back(b.get<record>());
-      } else {
-        const contact_key k = b.get<contact_key>();
-        states.push_back({k, b.get<state>()});
+  static system read_whole(communicator comm, const std::filesystem::path& path, BroadPhase broad) {
+    byte_buffer message;  // one byte 1 and the file, or one byte 0 and the error
+    if (comm.rank() == 0) {
+      try {
+        const std::vector<unsigned char> file = detail::read_file_bytes(path);
+        message.put(static_cast<unsigned char>(1));
+        for (unsigned char c : file) message.put(c);
+      } catch (const std::exception& e) {
+        message.clear();
+        message.put(static_cast<unsigned char>(0));
+        for (const char* c = e.what(); *c; ++c) message.put(*c);
       }
     }
+    comm.broadcast(message, 0);
+    const auto ok = message.get<unsigned char>();
+    const std::span<const std::byte> rest(message.bytes().data() + 1, message.size() - 1);
+    if (!ok) base::rethrow(std::string(reinterpret_cast<const char*>(rest.data()), rest.size()));
+    system whole(Damping{}, broad);
+    restore_checkpoint(whole, {reinterpret_cast<const unsigned char*>(rest.data()), rest.size()},
+                       path.string());
+    return whole;
   }
-
-  particle_store<D> assemble(std::vector<byte_buffer>& all) const {
-    std::vector<record> records;
-    std::vector<std::pair<contact_key, state>> unused;
-    for (byte_buffer& b : all) read_part(b, records, unused);
-    std::sort(records.begin(), records.end(),
-              [](const record& x, const record& y) { return x.id < y.id; });
-    particle_store<D> ps;
-    for (const record& r : records) add_record(ps, r);
-    return ps;
-  }
-
-  static constexpr int particle_tag = 1, state_tag = 2;
-
-  /// The particles this rank owns, as tagged records.
-  byte_buffer owned_particles() const {
-    byte_buffer b;
-    const particle_store<D>& ps = local_.particles;
-    for (index i = 0; i < ps.size(); ++i)
-      if (owns(i)) b.put(particle_tag), put_particle(b, ps, i);
-    return b;
-  }
-
-  /// The states of the pairs whose lower particle this rank owns, and of the particle–block
-  /// contacts of its particles, as tagged entries with global ids.
-  void put_owned_states(byte_buffer& b) const {
-    const contact_history<state>& h = local_.history();
-    for (index j = 0; j < h.size(); ++j) {
-      contact_key k = h.keys()[static_cast<std::size_t>(j)];
-      if (!owns(k.a)) continue;
-      k.a = ids_[static_cast<std::size_t>(k.a)];
-      if (k.kind == contact_kind::particle_particle) k.b = ids_[static_cast<std::size_t>(k.b)];
-      b.put(state_tag);
-      b.put(k);
-      b.put(h.state(j));
-    }
-  }
-
-  std::string bond_error(index a, index b, double reach) const {
-    return detail::concat("bpcm: distributed_dem: the bond of particles ", a, " and ", b,
-                          " reaches beyond the ghost layer (", reach, " m) of rank ", comm_.rank(),
-                          ": it would hold one particle and not the other");
-  }
-
-  /// Where a particle's position counts for ownership: inside the periodic cell.
-  vec<D> wrapped(const vec<D>& x) const {
-    vec<D> y = x;
-    local_.box.wrap(y);
-    return y;
-  }
-
-  /// The ghost reach: an owned particle within skin/2 of the region meets, before the next
-  /// rebuild, only particles within 2 r_max + tolerance + skin of it (detect/verlet.hpp).
-  double ghost_reach() const {
-    double r_max = 0.0;
-    for (double r : local_.particles.r) r_max = std::max(r_max, r);
-    r_max = comm_.max(r_max);
-    return 2.0 * r_max + local_.skin.margin(local_.contact_tolerance);
-  }
-
-  /// Calls fn(rank) for every rank whose region is within `reach` of x, periodic images
-  /// included (a rank may be named more than once).
-  template <class Fn>
-  void ranks_near(const vec<D>& x, double reach, Fn&& fn) const {
-    const periodic_box<D>& box = local_.box;
-    std::array<std::array<double, 3>, D> shifts{};
-    std::array<int, D> count{};
-    for (int k = 0; k < D; ++k) {
-      count[k] = 1;
-      shifts[k][0] = 0.0;
-      if (!box.periodic[k]) continue;
-      if (x[k] - box.lo[k] < reach) shifts[k][count[k]++] = box.length(k);
-      if (box.hi[k] - x[k] < reach) shifts[k][count[k]++] = -box.length(k);
-    }
-    std::array<int, D> c{};
-    for (;;) {
-      vec<D> y = x;
-      for (int k = 0; k < D; ++k) y[k] += shifts[k][c[k]];
-      rcb_.near(y, reach, fn);
-      int k = 0;
-      while (k < D && ++c[k] == count[k]) c[k++] = 0;
-      if (k == D) break;
-    }
-  }
-
-  /// The decomposition when the load is out of balance (always the first time).
-  void balance(const std::vector<long long>& weight, const std::vector<vec<D>>& where) {
-    long long mine = 0;
-    for (long long w : weight) mine += w;
-    const long long total = comm_.sum(mine);
-    const double heaviest = comm_.max(static_cast<double>(mine));
-    imbalance_ = total > 0 ? heaviest * comm_.size() / static_cast<double>(total) : 1.0;
-    if (decompositions_ > 0 && imbalance_ <= settings_.rebalance_threshold) return;
-    std::vector<double> lo(D, std::numeric_limits<double>::infinity()),
-        hi(D, -std::numeric_limits<double>::infinity());
-    for (const vec<D>& x : where)
-      for (int k = 0; k < D; ++k) lo[k] = std::min(lo[k], x[k]), hi[k] = std::max(hi[k], x[k]);
-    comm_.min(lo);
-    comm_.max(hi);
-    vec<D> l, h;
-    for (int k = 0; k < D; ++k) {
-      l[k] = local_.box.periodic[k] ? local_.box.lo[k] : lo[k];
-      h[k] = local_.box.periodic[k] ? local_.box.hi[k] : hi[k];
-      if (!(h[k] >= l[k])) l[k] = h[k] = 0.0;  // no particles at all
-    }
-    rcb_ = rcb_partition<D>::build(comm_, where, weight, l, h);
-    ++decompositions_;
-  }
-
-  /// Sends every particle this rank is the authority for to its owner and its ghost ranks,
-  /// with its states, and builds the rank's store from what arrives.
-  void redistribute(bool whole_scene) {
-    ++redistributions_;
-    std::string bond_problem;  // the first bond this rank finds stretched beyond the reach
-    const particle_store<D>& ps = local_.particles;
-    const auto n = static_cast<std::size_t>(ps.size());
-    // The particles this rank sends: its owned ones (on the first call, the whole scene is on
-    // every rank and each takes its share of it by global id, so that every particle is sent
-    // once).
-    std::vector<index> mine;
-    for (std::size_t i = 0; i < n; ++i)
-      if (whole_scene
-              ? static_cast<long long>(i) * comm_.size() / std::max<long long>(1, global_count_) ==
-                    comm_.rank()
-              : owner_[i] == comm_.rank())
-        mine.push_back(static_cast<index>(i));
-    // Weights: 1 + the contacts of each particle (the work of its pairs).
-    std::vector<long long> contacts(n, 0);
-    const contact_history<state>& h = local_.history();
-    for (const contact_key& k : h.keys()) {
-      ++contacts[static_cast<std::size_t>(k.a)];
-      if (k.kind == contact_kind::particle_particle) ++contacts[static_cast<std::size_t>(k.b)];
-    }
-    std::vector<long long> weight;
-    std::vector<vec<D>> where;
-    for (index i : mine) {
-      weight.push_back(1 + contacts[static_cast<std::size_t>(i)]);
-      where.push_back(wrapped(ps.x[i]));
-    }
-    balance(weight, where);
-    const double reach = ghost_reach();
-    // The states of the pairs whose lower particle is sent from here, by particle, in key order.
-    std::vector<std::size_t> first(n + 1, 0);
-    for (const contact_key& k : h.keys()) ++first[static_cast<std::size_t>(k.a) + 1];
-    for (std::size_t i = 0; i < n; ++i) first[i + 1] += first[i];
-    std::vector<byte_buffer> out(static_cast<std::size_t>(comm_.size())), in;
-    std::vector<int> ghosts_of;
-    for (std::size_t j = 0; j < mine.size(); ++j) {
-      const index i = mine[j];
-      const int owner = rcb_.owner(where[j]);
-      ghosts_of.clear();
-      ranks_near(where[j], reach, [&](int r) {
-        if (r != owner && std::find(ghosts_of.begin(), ghosts_of.end(), r) == ghosts_of.end())
-          ghosts_of.push_back(r);
-      });
-      std::sort(ghosts_of.begin(), ghosts_of.end());
-      // An intact bond of i goes with i's packets: its partner's new owner must get one.
-      if constexpr (contact_law_traits<Law, D>::bondable)
-        for (std::size_t s = first[static_cast<std::size_t>(i)];
-             s < first[static_cast<std::size_t>(i) + 1] && bond_problem.empty(); ++s) {
-          const contact_key& k = h.keys()[s];
-          if (k.kind != contact_kind::particle_particle ||
-              !Law::template intact<D>(h.state(static_cast<index>(s))))
-            continue;
-          const int partner = rcb_.owner(wrapped(ps.x[k.b]));
-          if (partner != owner && !std::binary_search(ghosts_of.begin(), ghosts_of.end(), partner))
-            bond_problem = bond_error(ids_[static_cast<std::size_t>(k.a)],
-                                      ids_[static_cast<std::size_t>(k.b)], reach);
-        }
-      const auto send = [&](int to, bool owned) {
-        byte_buffer& b = out[static_cast<std::size_t>(to)];
-        b.put(owned ? 1 : 0);
-        b.put(owner);
-        put_particle(b, ps, i);
-        // The owner learns where its particle's ghosts are.
-        b.put(static_cast<int>(owned ? ghosts_of.size() : 0));
-        if (owned)
-          for (int g : ghosts_of) b.put(g);
-        const std::size_t s0 = first[static_cast<std::size_t>(i)],
-                          s1 = first[static_cast<std::size_t>(i) + 1];
-        b.put(static_cast<long long>(s1 - s0));
-        for (std::size_t s = s0; s < s1; ++s) {
-          contact_key k = h.keys()[s];
-          k.a = ids_[static_cast<std::size_t>(k.a)];
-          if (k.kind == contact_kind::particle_particle) k.b = ids_[static_cast<std::size_t>(k.b)];
-          b.put(k);
-          b.put(h.state(static_cast<index>(s)));
-        }
-      };
-      send(owner, true);
-      for (int g : ghosts_of) send(g, false);
-    }
-    comm_.exchange(out, in);
-    // What arrived: particles, each with its owner, ghost ranks and states.
-    struct arrival {
-      record rec;
-      int owner;
-      std::vector<int> ghost_ranks;
-    };
-    std::vector<arrival> got;
-    std::vector<std::pair<contact_key, state>> states;
-    for (byte_buffer& b : in)
-      while (!b.done()) {
-        arrival a;
-        const bool owned = b.get<int>() != 0;
-        a.owner = b.get<int>();
-        a.rec = b.get<record>();
-        const int g = b.get<int>();
-        for (int k = 0; k < g; ++k) a.ghost_ranks.push_back(b.get<int>());
-        const auto ns = b.get<long long>();
-        for (long long s = 0; s < ns; ++s) {
-          const contact_key k = b.get<contact_key>();
-          states.push_back({k, b.get<state>()});
-        }
-        require(owned == (a.owner == comm_.rank()), "bpcm: distributed_dem: particle ", a.rec.id,
-                " arrived with a wrong owner");
-        got.push_back(std::move(a));
-      }
-    std::sort(got.begin(), got.end(),
-              [](const arrival& x, const arrival& y) { return x.rec.id < y.rec.id; });
-    particle_store<D> store;
-    ids_.clear();
-    owner_.clear();
-    send_to_.assign(static_cast<std::size_t>(comm_.size()), {});
-    recv_from_.assign(static_cast<std::size_t>(comm_.size()), {});
-    for (const arrival& a : got) {
-      const auto i = static_cast<index>(ids_.size());
-      add_record(store, a.rec);
-      ids_.push_back(a.rec.id);
-      owner_.push_back(a.owner);
-      if (a.owner == comm_.rank())
-        for (int g : a.ghost_ranks) send_to_[static_cast<std::size_t>(g)].push_back(i);
-      else
-        recv_from_[static_cast<std::size_t>(a.owner)].push_back(i);
-    }
-    neighbours_.clear();
-    for (int r = 0; r < comm_.size(); ++r)
-      if (!send_to_[static_cast<std::size_t>(r)].empty() ||
-          !recv_from_[static_cast<std::size_t>(r)].empty())
-        neighbours_.push_back(r);
-    // States: kept where both particles are here; a bond that lost its partner is an error.
-    const auto local_of = [this](index id) {
-      const auto it = std::lower_bound(ids_.begin(), ids_.end(), id);
-      return it != ids_.end() && *it == id ? static_cast<index>(it - ids_.begin()) : no_index;
-    };
-    std::vector<std::pair<contact_key, state>> kept;
-    for (auto& [k, st] : states) {
-      contact_key key = k;
-      key.a = local_of(k.a);
-      if (k.kind == contact_kind::particle_particle) {
-        key.b = local_of(k.b);
-        // A pair of two ghosts is not computed here (particle_phase::ghost).
-        if (key.b != no_index && owner_[static_cast<std::size_t>(key.a)] != comm_.rank() &&
-            owner_[static_cast<std::size_t>(key.b)] != comm_.rank())
-          continue;
-        if (key.b == no_index) {
-          bool bond = false;
-          if constexpr (contact_law_traits<Law, D>::bondable) bond = Law::template intact<D>(st);
-          if (bond && owner_[static_cast<std::size_t>(key.a)] == comm_.rank() &&
-              bond_problem.empty())
-            bond_problem = bond_error(k.a, k.b, reach);
-          continue;
-        }
-      }
-      kept.push_back({key, st});
-    }
-    // Agreed by all ranks, so that none is left waiting in the next reduction.
-    require(!comm_.any(!bond_problem.empty()),
-            bond_problem.empty() ? std::string("bpcm: distributed_dem: a bond reaches beyond the "
-                                               "ghost layer of another rank")
-                                 : bond_problem);
-    std::sort(kept.begin(), kept.end(),
-              [](const auto& x, const auto& y) { return x.first < y.first; });
-    std::vector<contact_key> keys;
-    std::vector<state> sts;
-    for (const auto& [k, st] : kept) keys.push_back(k), sts.push_back(st);
-    local_.particles = std::move(store);
-    local_.scene_ids = ids_;
-    local_.ghost.resize(owner_.size());
-    for (std::size_t i = 0; i < owner_.size(); ++i) local_.ghost[i] = owner_[i] != comm_.rank();
-    local_.restore(contact_history<state>::of(keys, sts));
-    fresh_ = true;
-  }
-
-  /// The reactions on the blocks of all ranks' contacts, added from zero in key order (global
-  /// particle id, then cell): the operations of one rank's sum, in its order. Without blocks
-  /// (the same on every rank) nothing is exchanged.
-  void add_block_reactions() {
-    if (local_.block_nodes.size() == 0) return;
-    byte_buffer mine;
-    for (block_reaction<D> r : local_.block_reactions()) {
-      if (!owns(r.key.a)) continue;
-      r.key.a = ids_[static_cast<std::size_t>(r.key.a)];
-      mine.put(r);
-    }
-    byte_buffer all = comm_.all_gather(mine);
-    reactions_.clear();
-    while (!all.done()) reactions_.push_back(all.get<block_reaction<D>>());
-    std::sort(reactions_.begin(), reactions_.end(),
-              [](const auto& x, const auto& y) { return x.key < y.key; });
-    local_.block_nodes.clear_forces();
-    for (const block_reaction<D>& r : reactions_) r.add_to(local_.block_nodes);
-  }
-
-  /// Owners send the positions and velocities of their particles to the ranks holding ghosts.
-  void update_ghosts() {
-    if (neighbours_.empty()) return;
-    particle_store<D>& ps = local_.particles;
-    // The buffers keep their capacity from step to step: no allocation in the step loop.
-    std::vector<byte_buffer>& out = ghost_out_;
-    std::vector<byte_buffer>& in = ghost_in_;
-    out.resize(neighbours_.size());
-    in.resize(neighbours_.size());
-    constexpr std::size_t bytes = sizeof(vec<D>) * 2 + sizeof(rotation<D>) + sizeof(angular<D>);
-    for (std::size_t k = 0; k < neighbours_.size(); ++k) {
-      const auto r = static_cast<std::size_t>(neighbours_[k]);
-      out[k].clear();
-      in[k].clear();
-      for (index i : send_to_[r]) {
-        out[k].put(ps.x[i]);
-        out[k].put(ps.v[i]);
-        out[k].put(ps.q[i]);
-        out[k].put(ps.w[i]);
-      }
-      in[k].bytes().resize(bytes * recv_from_[r].size());
-    }
-    comm_.exchange_known(neighbours_, out, in);
-    for (std::size_t k = 0; k < neighbours_.size(); ++k)
-      for (index i : recv_from_[static_cast<std::size_t>(neighbours_[k])]) {
-        ps.x[i] = in[k].template get<vec<D>>();
-        ps.v[i] = in[k].template get<vec<D>>();
-        ps.q[i] = in[k].template get<rotation<D>>();
-        ps.w[i] = in[k].template get<angular<D>>();
-      }
-  }
-
-  communicator comm_;
-  settings settings_;
-  system local_;
-  std::vector<index> ids_;  // global id of every local particle, ascending
-  std::vector<int> owner_;  // owner rank of every local particle
-  std::vector<std::vector<index>> send_to_, recv_from_;  // per rank: local particles, by id
-  std::vector<int> neighbours_;
-  std::vector<byte_buffer> ghost_out_, ghost_in_;  // the ghost update's, by neighbour
-  std::vector<block_reaction<D>> reactions_;       // all ranks', in key order
-  rcb_partition<D> rcb_;
-  long long global_count_ = 0;
-  long long decompositions_ = 0, redistributions_ = 0;
-  double imbalance_ = 1.0;
-  bool fresh_ = false;  // redistributed since the last step
 };
 
 }  // namespace bpcm::mpi

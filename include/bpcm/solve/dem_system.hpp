@@ -43,10 +43,15 @@ template <int D, class Law, damping_policy Damping = no_damping, class BroadPhas
 requires contact_law<Law, D> && broad_phase<BroadPhase, D>
 class dem_system : public particle_phase<D, Law, BroadPhase> {
   using phase = particle_phase<D, Law, BroadPhase>;
+  // io/dem_checkpoint.hpp saves and restores every member that carries state, private ones
+  // included: a member added here that survives a step must be added there as one line.
+  friend struct dem_checkpoint_access;
 
  public:
   using typename phase::params;
   using typename phase::state;
+  using damping_type = Damping;
+  static constexpr int dim = D;
   static constexpr double default_safety = 0.2;
 
   particle_store<D> particles;
