@@ -7,4 +7,5 @@
 
 #include "bpcm/mpi/communicator.hpp"
 #include "bpcm/mpi/distributed_dem.hpp"
+#include "bpcm/mpi/distributed_model.hpp"
 #include "bpcm/mpi/rcb.hpp"

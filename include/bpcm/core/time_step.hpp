@@ -99,6 +99,13 @@ class stable_step_bound {
     return best;
   }
 
+  /// Forgets entity i's springs (a decomposed model's ghost, whose bound is its owner's).
+  void drop(std::size_t i) {
+    total_[i] = 0.0;
+    for (auto& v : by_class_)
+      if (!v.empty()) v[i] = 0.0;
+  }
+
   /// λ_i: the sum over the present springs, at least the largest spring that may form.
   double lambda(std::size_t i) const {
     const auto& forming = by_class_[static_cast<std::size_t>(step_class::forming_contacts)];

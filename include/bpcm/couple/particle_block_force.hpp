@@ -116,4 +116,13 @@ struct block_reaction {
   }
 };
 
+/// The rate of one particle–block spring on one block node in the stable-step bound,
+/// Σ 2 w k / m (particle_phase::add_springs); `j` is the node's place in its contact.
+struct node_spring_rate {
+  contact_key key;
+  int j = 0;
+  index node = no_index;
+  double rate = 0.0;
+};
+
 }  // namespace bpcm

@@ -61,7 +61,7 @@ class decomposed {
   using state = typename Host::state;
   using law = typename Host::law;
   using extra = typename Host::extra;
-  static_assert(std::is_trivially_copyable_v<extra>);
+  static_assert(std::is_trivially_destructible_v<extra>, "a particle's extra travels as its bytes");
 
   struct settings {
     /// Decompose again when the heaviest rank's weight exceeds this × the mean (checked at

@@ -48,6 +48,7 @@
 #include "bpcm/core/time_step.hpp"
 #include "bpcm/couple/block_contacts.hpp"
 #include "bpcm/couple/generated_contacts.hpp"
+#include "bpcm/couple/particle_block_force.hpp"
 #include "bpcm/couple/replacement.hpp"
 #include "bpcm/couple/replacement_criterion.hpp"
 #include "bpcm/couple/semi_spring.hpp"
@@ -152,6 +153,34 @@ struct replacement_record {
   double kinetic_lumping = 0.0;
 };
 
+/// The particles' share of the stable step (model::step_report): their combined limit, the
+/// limit of each class, and the class with the largest share at the combined limit's particle.
+struct particle_step_limits {
+  step_limit combined;
+  std::array<step_limit, step_class_count> of;
+  step_class dominant = step_class::particle_contacts;
+};
+
+/// Where a step of a model meets the other ranks of a decomposed model
+/// (mpi/distributed_model.hpp: the node side of the particle–block contacts, the particles'
+/// limits of the stable step, the work counts of the multi-rate choice). A model on its own
+/// meets nobody: every call is empty, and the step is the one-rank step.
+struct one_rank {
+  template <int D>
+  void block_reactions(node_store<D>&, const std::vector<block_reaction<D>>&) {}
+  void node_springs(stable_step_bound&, const std::vector<node_spring_rate>&) {}
+  void own_particles(stable_step_bound&) {}
+  void reduce(particle_step_limits&) {}
+  long long sum(long long n) { return n; }
+};
+
+namespace mpi {
+template <class Config>
+struct model_host;
+template <class Config>
+class distributed_model;
+}  // namespace mpi
+
 template <class Config>
 class model {
   static_assert(check_config<Config>());
@@ -159,6 +188,11 @@ class model {
   // a member added here that survives a step must be added as one line to
   // checkpoint_access::model_fields there (and checkpoint_version bumped).
   friend struct checkpoint_access;
+  // The decomposed model steps a rank's part through step_synced (mpi/distributed_model.hpp).
+  template <class>
+  friend struct mpi::model_host;
+  template <class>
+  friend class mpi::distributed_model;
 
  public:
   static constexpr int D = Config::dim;
@@ -287,6 +321,43 @@ class model {
   /// bound of each class of springs on the particles and block nodes, each contact with its
   /// own pair's stiffness and masses.
   time_step_report step_report() {
+    one_rank alone;
+    return step_report_with(alone);
+  }
+
+  /// The block-node substeps per particle step for the rates of report r: the fixed
+  /// settings.node_substeps, or (0) the n = ⌈particle rate / block rate⌉ when it makes the
+  /// estimated work per simulated second, (particle work + n × block work) / Δt, smaller than at
+  /// one rate. The work of a step is counted as one unit per particle (with its pair contacts)
+  /// and one per unit of what a substep repeats: a live element, a block–block contact, and a
+  /// particle–block contact on a moving node (`substepped`; docs/conventions.md "Multi-rate
+  /// stepping").
+  int substeps_for(const time_step_report& r, double by_elements, double by_springs,
+                   double particle_work, double substepped) const {
+    const int n = settings.node_substeps;
+    require(n >= 0 && n <= max_node_substeps, "model: node_substeps must be in [0, ",
+            max_node_substeps, "], got ", n);
+    if (n != 0) return n;
+    if (!(r.block_rate_step > 0.0) || !std::isfinite(r.particle_rate_step) ||
+        !(r.particle_rate_step > r.block_rate_step))
+      return 1;
+    const double ratio = r.particle_rate_step / r.block_rate_step;
+    const int split = static_cast<int>(std::min<double>(std::ceil(ratio), max_node_substeps));
+    const double block_work =
+        static_cast<double>(std::count(blocks.elements.alive.begin(), blocks.elements.alive.end(),
+                                       std::uint8_t{1})) +
+        static_cast<double>(semi_springs_.contacts().size()) + substepped;
+    const double single = std::min(by_elements, by_springs);
+    const double multi = std::min(r.particle_rate_step, split * r.block_rate_step);
+    const double cost_single = (particle_work + block_work) / single;
+    const double cost_multi = (particle_work + split * block_work) / multi;
+    return cost_multi < cost_single ? split : 1;
+  }
+
+ private:
+  /// step_report with the particles of all ranks (`sync`, see one_rank).
+  template <class Sync>
+  time_step_report step_report_with(Sync& sync) {
     detect();
     time_step_report r;
     r.element_safety = settings.element_safety;
@@ -297,15 +368,24 @@ class model {
     stable_step_bound on_nodes(static_cast<std::size_t>(blocks.nodes.size()), step_entity::node);
     phase_.detect(scene());
     phase_.add_springs(scene(), settings.lock_rotation, on_particles, &on_nodes);
+    sync.node_springs(on_nodes, phase_.node_spring_rates());
+    sync.own_particles(on_particles);
     semi_springs_.add_springs(block_scene_of(), phase_.table(), on_nodes);
     const auto no_body = [](std::size_t) { return index{-1}; };
     const auto node_body = [this](std::size_t n) { return body_of_node(static_cast<index>(n)); };
-    r.springs = on_particles.combined(no_body);
+    particle_step_limits pl;
+    pl.combined = on_particles.combined(no_body);
+    for (int c = 1; c < step_class_count; ++c)
+      pl.of[static_cast<std::size_t>(c)] = on_particles.of(static_cast<step_class>(c), no_body);
+    if (pl.combined.bounded())
+      pl.dominant = on_particles.dominant(static_cast<std::size_t>(pl.combined.entity));
+    sync.reduce(pl);
+    r.springs = pl.combined;
     r.springs.take_min(on_nodes.combined(node_body));
     r.classes[0] = r.elements;
     for (int c = 1; c < step_class_count; ++c) {
       const auto k = static_cast<step_class>(c);
-      r.classes[static_cast<std::size_t>(c)] = on_particles.of(k, no_body);
+      r.classes[static_cast<std::size_t>(c)] = pl.of[static_cast<std::size_t>(c)];
       r.classes[static_cast<std::size_t>(c)].take_min(on_nodes.of(k, node_body));
     }
     const double by_elements = settings.element_safety * r.elements.critical;
@@ -313,13 +393,19 @@ class model {
     // The two rates of a multi-rate step: the block nodes' own forces (elements, block–block
     // springs), and the particles with every spring that touches one (on the nodes too: the
     // particle–block forces act at the particles' rate).
-    step_limit particle_rate = on_particles.combined(no_body);
+    step_limit particle_rate = pl.combined;
     particle_rate.take_min(on_nodes.of(step_class::particle_block_contacts, node_body));
     r.block_rate_step =
         std::min(by_elements, settings.contact_safety *
                                   on_nodes.of(step_class::block_springs, node_body).critical);
     r.particle_rate_step = settings.contact_safety * particle_rate.critical;
-    r.substeps = substeps_for(r, by_elements, by_springs);
+    const auto ghosts = static_cast<long long>(
+        std::count(phase_.ghost.begin(), phase_.ghost.end(), std::uint8_t{1}));
+    r.substeps = substeps_for(
+        r, by_elements, by_springs,
+        static_cast<double>(sync.sum(static_cast<long long>(particles.size()) - ghosts)),
+        static_cast<double>(
+            sync.sum(static_cast<long long>(phase_.substepped_block_contacts(blocks.nodes)))));
     if (r.substeps > 1) {
       // The particles' step, at most `substeps` block steps; the nodes take Δt / n.
       r.time_step = std::min(r.particle_rate_step, r.substeps * r.block_rate_step);
@@ -327,7 +413,7 @@ class model {
       if (r.time_step == r.particle_rate_step) {
         r.governing_entity = particle_rate;
         r.governing = particle_rate.kind == step_entity::particle
-                          ? on_particles.dominant(static_cast<std::size_t>(particle_rate.entity))
+                          ? pl.dominant
                           : step_class::particle_block_contacts;
       } else if (r.block_rate_step == by_elements) {
         r.governing = step_class::block_elements;
@@ -345,42 +431,15 @@ class model {
     } else {
       r.time_step = by_springs;
       r.governing_entity = r.springs;
-      const auto& bound = r.springs.kind == step_entity::particle ? on_particles : on_nodes;
-      r.governing = bound.dominant(static_cast<std::size_t>(r.springs.entity));
+      r.governing = r.springs.kind == step_entity::particle
+                        ? pl.dominant
+                        : on_nodes.dominant(static_cast<std::size_t>(r.springs.entity));
     }
     r.node_step = r.time_step;
     return r;
   }
 
-  /// The block-node substeps per particle step for the rates of report r: the fixed
-  /// settings.node_substeps, or (0) the n = ⌈particle rate / block rate⌉ when it makes the
-  /// estimated work per simulated second, (particle work + n × block work) / Δt, smaller than at
-  /// one rate. The work of a step is counted as one unit per particle (with its pair contacts)
-  /// and one per unit of what a substep repeats: a live element, a block–block contact, and a
-  /// particle–block contact on a moving node (docs/conventions.md "Multi-rate stepping").
-  int substeps_for(const time_step_report& r, double by_elements, double by_springs) const {
-    const int n = settings.node_substeps;
-    require(n >= 0 && n <= max_node_substeps, "model: node_substeps must be in [0, ",
-            max_node_substeps, "], got ", n);
-    if (n != 0) return n;
-    if (!(r.block_rate_step > 0.0) || !std::isfinite(r.particle_rate_step) ||
-        !(r.particle_rate_step > r.block_rate_step))
-      return 1;
-    const double ratio = r.particle_rate_step / r.block_rate_step;
-    const int split = static_cast<int>(std::min<double>(std::ceil(ratio), max_node_substeps));
-    const double block_work =
-        static_cast<double>(std::count(blocks.elements.alive.begin(), blocks.elements.alive.end(),
-                                       std::uint8_t{1})) +
-        static_cast<double>(semi_springs_.contacts().size()) +
-        static_cast<double>(phase_.substepped_block_contacts(blocks.nodes));
-    const double particle_work = static_cast<double>(particles.size());
-    const double single = std::min(by_elements, by_springs);
-    const double multi = std::min(r.particle_rate_step, split * r.block_rate_step);
-    const double cost_single = (particle_work + block_work) / single;
-    const double cost_multi = (particle_work + split * block_work) / multi;
-    return cost_multi < cost_single ? split : 1;
-  }
-
+ public:
   /// The report of the last estimate of the stable step (use_stable_time_step(), every
   /// retime_interval steps, after a replacement, and when a block–block contact formed).
   const time_step_report& last_step_report() const { return report_; }
@@ -426,14 +485,22 @@ class model {
   /// work there); run_until passes its observers.
   template <damping_policy Damp, class... Observers>
   void step_with(const Damp& damp, Observers&... observers) {
+    one_rank alone;
+    step_synced(damp, alone, observers...);
+  }
+
+ private:
+  /// step_with with the particles of all ranks (`sync`, see one_rank).
+  template <damping_policy Damp, class Sync, class... Observers>
+  void step_synced(const Damp& damp, Sync& sync, Observers&... observers) {
     if (dt_ <= 0.0) use_stable_time_step();
     if (auto_step_ && settings.retime_interval > 0 && step_count > 0 &&
         step_count % settings.retime_interval == 0)
-      estimate_time_step();
+      estimate_time_step_with(sync);
     if (!auto_step_) substeps_ = std::max(settings.node_substeps, 1);
     detect();
     if (substeps_ > 1) {
-      multi_rate_step(damp, observers...);
+      multi_rate_step(damp, sync, observers...);
       return;
     }
     // 2. forces. The variable-step central difference: the increments of the motion that
@@ -446,6 +513,7 @@ class model {
     // The particle phase sets every particle's force to its weight and adds all particle
     // contacts, with the replacement screen on the fresh ones (start_unloaded).
     phase_.forces(scene(), gravity_, motion, damp, replacement_screen{this});
+    sync.block_reactions(blocks.nodes, phase_.block_reactions());
     if (!window_.impulse.empty()) {
       // Back from a multi-rate step: its last window's defect is given back (the nodes' share of
       // the next window is already counted in this step's evaluation, a one-off O(Δt³) offset).
@@ -462,9 +530,10 @@ class model {
     last_step_ = dt_;
     last_node_step_ = dt_;
     last_substeps_ = 1;
-    finish_step();
+    finish_step(sync);
   }
 
+ public:
   /// Block-node substeps of the step in use (1: a single rate) and the length of the last one.
   int node_substeps() const { return substeps_; }
   /// The block-node substeps that the last step took.
@@ -483,6 +552,12 @@ class model {
     const local_damping damping(alpha);
     const auto steps = static_cast<long long>(std::ceil(duration / dt_));
     for (long long s = 0; s < steps; ++s) step_with(damping);
+    end_settling(t0, s0);
+  }
+
+ private:
+  /// The end of settle(): the clock back at t0 and s0, every free velocity zero.
+  void end_settling(double t0, long long s0) {
     time = t0;
     blocks.time = t0;
     step_count = s0;
@@ -498,6 +573,7 @@ class model {
     last_node_step_ = 0.0;
   }
 
+ public:
   /// Steps until `t_end`; after every step each observer is called as `obs(*this)`.
   template <class... Observers>
   void run_until(double t_end, Observers&&... observers) {
@@ -904,11 +980,13 @@ class model {
   // ---- stepping ----
 
   /// After the integration: the clock, and 4. replace.
-  void finish_step() {
+  template <class Sync>
+  void finish_step(Sync& sync) {
     time += dt_;
     blocks.time = time;
     ++step_count;
-    if (settings.replacement && replace_failed_elements() > 0 && auto_step_) estimate_time_step();
+    if (settings.replacement && replace_failed_elements() > 0 && auto_step_)
+      estimate_time_step_with(sync);
   }
 
   /// A multi-rate step (docs/conventions.md "Multi-rate stepping"), the subcycling of mixed
@@ -921,8 +999,8 @@ class model {
   /// feel the contact forces at the steps' instants, the nodes at every substep: the difference
   /// of the two impulses of a step (a sum against an integral of one force history) is given to
   /// the particles in their next kick, so that momentum is exchanged exactly, one step late.
-  template <damping_policy Damp, class... Observers>
-  void multi_rate_step(const Damp& damp, Observers&... observers) {
+  template <damping_policy Damp, class Sync, class... Observers>
+  void multi_rate_step(const Damp& damp, Sync& sync, Observers&... observers) {
     auto& nodes = blocks.nodes;
     const double motion = last_step_ > 0.0 ? last_step_ : dt_;
     const double h = dt_ / substeps_;
@@ -931,6 +1009,7 @@ class model {
     // substeps: this evaluation adds the increment of the last substep only.
     phase_.forces_at_rates(scene(), gravity_, motion, last_node_step_ > 0.0 ? last_node_step_ : h,
                            damp, replacement_screen{this});
+    sync.block_reactions(nodes, phase_.block_reactions());
     // The particles' kick interval [t_n − ½Δt_old, t_n + ½Δt], the window of their impulse; the
     // first substep's forces (those just evaluated) act on the nodes over ½(h_old + h) inside it.
     const double interval = 0.5 * (last_step_ + dt_);
@@ -944,6 +1023,7 @@ class model {
       if (k > 0) {
         blocks.clear_forces();
         phase_.block_substep(scene(), h, damp);
+        sync.block_reactions(nodes, phase_.block_reactions());
         // Substep k kicks the nodes over [(k − ½)h, (k + ½)h] after t_n: the part before the
         // window's end belongs to this step's window, the rest to the next one's.
         const double inside = std::clamp(window_end - (k - 0.5) * h, 0.0, h);
@@ -965,8 +1045,8 @@ class model {
       (call_node_substep(observers), ...);
     }
     last_substeps_ = substeps_;
-    finish_step();
-    if (retime_pending_ && auto_step_) estimate_time_step();
+    finish_step(sync);
+    if (retime_pending_ && auto_step_) estimate_time_step_with(sync);
     retime_pending_ = false;
   }
 
@@ -1013,7 +1093,12 @@ class model {
 
   /// The stable step, re-estimated, with its report kept.
   void estimate_time_step() {
-    report_ = step_report();
+    one_rank alone;
+    estimate_time_step_with(alone);
+  }
+  template <class Sync>
+  void estimate_time_step_with(Sync& sync) {
+    report_ = step_report_with(sync);
     require(std::isfinite(report_.time_step) && report_.time_step > 0.0,
             "no stable time step: the model has no live element and no particle with contact "
             "parameters (add blocks or call set_contact)");

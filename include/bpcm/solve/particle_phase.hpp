@@ -111,6 +111,10 @@ class particle_phase {
   /// Keep the reactions of the last particle–block force evaluation (block_reactions()), so that
   /// a decomposed run can add every rank's in the one-rank order.
   bool record_block_reactions = false;
+  /// Record the node side of the particle–block contacts, their reactions (block_reactions())
+  /// and their spring rates on the nodes (node_spring_rates()), instead of adding them: a
+  /// decomposed coupled model adds every rank's in the one-rank order (mpi/distributed_model.hpp).
+  bool defer_node_terms = false;
 
   explicit particle_phase(BroadPhase b = BroadPhase{}) : broad(b) {}
 
@@ -246,11 +250,16 @@ class particle_phase {
   /// key order, as they were added (empty unless record_block_reactions is set).
   const std::vector<block_reaction<D>>& block_reactions() const { return block_reactions_; }
 
+  /// The particle–block spring rates on the nodes of the last add_springs, in key order (with
+  /// defer_node_terms; empty otherwise).
+  const std::vector<node_spring_rate>& node_spring_rates() const { return node_springs_; }
+
   /// How many particle–block contacts of the last detection touch a node that is not prescribed
-  /// (the ones a multi-rate step advances at every block substep).
+  /// (the ones a multi-rate step advances at every block substep), ghosts' contacts not counted.
   std::size_t substepped_block_contacts(const node_store<D>& nodes) const {
     std::size_t count = 0;
     for (const active_contact<D>& c : block_contacts_) {
+      if (!ghost.empty() && ghost[static_cast<std::size_t>(c.key.a)]) continue;  // the owner's
       bool prescribed = true;
       for (int j = 0; j < c.node_count && prescribed; ++j)
         prescribed = nodes.fully_fixed(c.nodes[j]);
@@ -283,6 +292,7 @@ class particle_phase {
   void add_springs(particle_scene<D> s, bool lock_rotation, stable_step_bound& bound,
                    stable_step_bound* nodes = nullptr) {
     if (!detected_) detect(s);
+    node_springs_.clear();
     const particle_store<D>& ps = s.particles;
     const double lever = lock_rotation ? 0.0 : 1.0 / dimension<D>::inertia_factor;
     const double inf = std::numeric_limits<double>::infinity();
@@ -298,9 +308,13 @@ class particle_phase {
         if (nodes)
           for (int j = 0; j < c.node_count; ++j) {
             const index n = c.nodes[j];
-            if (s.nodes.m[n] > 0.0 && !s.nodes.fully_fixed(n))
+            if (!(s.nodes.m[n] > 0.0 && !s.nodes.fully_fixed(n))) continue;
+            const double rate = 2.0 * c.weights[j] * (k.normal + k.tangential) / s.nodes.m[n];
+            if (defer_node_terms)
+              node_springs_.push_back({c.key, j, n, rate});
+            else
               nodes->add_rate(step_class::particle_block_contacts, static_cast<std::size_t>(n),
-                              2.0 * c.weights[j] * (k.normal + k.tangential) / s.nodes.m[n]);
+                              rate);
           }
       } else {
         const index a = c.key.a, b = c.key.b;
@@ -895,7 +909,8 @@ class particle_phase {
   /// record_block_reactions is set).
   void apply_block_forces(particle_scene<D> s, bool on_particles) {
     particle_store<D>& ps = s.particles;
-    if (record_block_reactions) block_reactions_.clear();
+    const bool record = record_block_reactions || defer_node_terms;
+    if (record) block_reactions_.clear();
     for (std::size_t i = 0; i < block_contacts_.size(); ++i) {
       const active_contact<D>& c = block_contacts_[i];
       const contact_force<D>& f = block_force_[i];
@@ -917,8 +932,8 @@ class particle_phase {
         ps.torque[c.key.a] += dimension<D>::torque(c.point - ps.x[c.key.a], f.force);
         if (r.has_couple) ps.torque[c.key.a] += f.torque;
       }
-      r.add_to(s.nodes);
-      if (record_block_reactions) block_reactions_.push_back(r);
+      if (!defer_node_terms) r.add_to(s.nodes);
+      if (record) block_reactions_.push_back(r);
     }
   }
 
@@ -928,9 +943,21 @@ class particle_phase {
   /// Walks the contacts of the last step in key order as fn(source, i, key): the candidates in
   /// contact (sorted by (a, b)), the bonds waiting for the next rebuild that are not among them
   /// (sorted), and the particle–block contacts (sorted by key), merged without a sort.
-  template <class Fn>
+  ///
+  /// The particle–block entries are those of the keyed history, which after a detection are the
+  /// detected contacts (what the views walk, `views`) and before the first one, after a restore,
+  /// the restored states still to be matched: a history read then (a checkpoint written before
+  /// the next step) keeps them.
+  template <bool views = false, class Fn>
   void walk(Fn&& fn) const {
     const std::size_t np = std::min(pairs_.active.size(), pairs_.size());
+    const auto block_key = [&](std::size_t i) {
+      if constexpr (views)
+        return block_contacts_[i].key;
+      else
+        return block_history_.keys()[i];
+    };
+    const std::size_t nb = views ? block_contacts_.size() : block_history_.keys().size();
     const auto waiting = waiting_.keys();
     std::size_t e = 0, w = 0, k = 0;
     const auto pair_key = [&](std::size_t i) {
@@ -948,10 +975,10 @@ class particle_phase {
       const bool take_wait = has_wait && (!has_pair || key_less(waiting[w], pair_key(e)));
       const bool has_pp = has_pair || has_wait;
       const contact_key pp = take_wait ? waiting[w] : (has_pair ? pair_key(e) : contact_key{});
-      const bool has_block = k < block_contacts_.size();
+      const bool has_block = k < nb;
       if (!has_pp && !has_block) return;
-      if (has_block && (!has_pp || key_less(block_contacts_[k].key, pp))) {
-        fn(source::block, k, block_contacts_[k].key);
+      if (has_block && (!has_pp || key_less(block_key(k), pp))) {
+        fn(source::block, k, block_key(k));
         ++k;
       } else if (take_wait) {
         fn(source::waiting, w, pp);
@@ -985,7 +1012,7 @@ class particle_phase {
     view_version_ = version_;
     view_contacts_.clear();
     view_forces_.clear();
-    walk([&](source from, std::size_t i, const contact_key& key) {
+    walk<true>([&](source from, std::size_t i, const contact_key& key) {
       if (from == source::pair) {
         pair_geometry<D> g;
         pair_contact(x_step_.data(), r_step_.data(), i, true, g);
@@ -1019,6 +1046,7 @@ class particle_phase {
   pair_contact_list<D, state> pairs_, spare_;
   std::vector<active_contact<D>> block_contacts_;
   std::vector<block_reaction<D>> block_reactions_;  // with record_block_reactions
+  std::vector<node_spring_rate> node_springs_;      // with defer_node_terms
   std::vector<contact_force<D>> block_force_;
   std::vector<char> block_prescribed_;  // per particle–block contact: on prescribed nodes only
   std::vector<contact_key> block_keys_;

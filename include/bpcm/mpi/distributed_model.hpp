@@ -1,0 +1,307 @@
+#pragma once
+/// \file
+/// The coupled model (solve/model.hpp) decomposed among MPI ranks, with results identical bit
+/// for bit to the same model on one rank, for any number of ranks (docs/mpi.md "The coupled
+/// model").
+///
+/// The particles are decomposed as in distributed_dem (mpi/decomposed.hpp): every rank holds
+/// its own particles and their ghosts in the order of their global ids and runs the one-rank
+/// particle phase on them. The blocks are replicated: every rank holds every element, node and
+/// block–block contact and computes them all, identically, so the nodes need no exchange of
+/// their own. Where a rank's step depends on the particles of other ranks, the model's step
+/// meets the other ranks (model::step_synced, with this file's rank_sync):
+///   - the reactions of the particle–block contacts on the nodes: each rank records those of
+///     its own particles' contacts instead of adding them (particle_phase::defer_node_terms),
+///     and every rank adds all ranks' records in key order, the order of the one-rank sum,
+///     after the particle forces and at every node substep of a multi-rate step;
+///   - the stable step: the node rates of the particle–block springs the same way; the
+///     particles' limits over the owned particles only (a ghost's are partial), reduced to the
+///     smallest, and the work counts of the multi-rate choice summed.
+/// The kinetic energy and the gathered model are formed in the one-rank order on rank 0.
+///
+/// Not decomposed yet (each refused with a `bpcm:` error at the start): replacement of failed
+/// elements, whose generated particles and Eq. 30 preloads would have to be made on every rank
+/// from the same element; and a scene already built in parts.
+
+#include <cmath>
+#include <cstdint>
+#include <exception>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "bpcm/core/error.hpp"
+#include "bpcm/core/time_step.hpp"
+#include "bpcm/io/checkpoint.hpp"
+#include "bpcm/mpi/communicator.hpp"
+#include "bpcm/mpi/decomposed.hpp"
+#include "bpcm/solve/model.hpp"
+
+namespace bpcm::mpi {
+
+/// How mpi::decomposed reaches into a model<Config> (a friend of it).
+template <class Config>
+struct model_host {
+  using system = model<Config>;
+  static constexpr int dim = system::D;
+  using state = typename system::state;
+  using law = typename system::contact_law_type;
+  /// What travels with a particle beyond the store: where it started, the element it came
+  /// from, and its share of the multi-rate impulse windows.
+  struct extra {
+    vec<dim> x0;
+    index origin;
+    vec<dim> impulse, next_impulse;
+    angular<dim> spin, next_spin;
+  };
+
+  static const periodic_box<dim>& box(const system& m) { return m.phase_.box; }
+  static double reach_margin(const system& m) {
+    return m.settings.contact_tolerance + m.settings.verlet_skin;
+  }
+  static bool needs_rebuild(const system& m) {
+    return m.phase_.skin.needs_rebuild(m.particles.x, m.blocks.nodes.x);
+  }
+  static double time_step(const system& m) { return m.time_step(); }
+
+  static extra extra_of(const system& m, index i) {
+    const auto k = static_cast<std::size_t>(i);
+    extra e{m.particle_x0[k], m.particle_origin[k],           vec<dim>::Zero(),
+            vec<dim>::Zero(), dimension<dim>::zero_angular(), dimension<dim>::zero_angular()};
+    if (!m.window_.impulse.empty()) {
+      e.impulse = m.window_.impulse[k];
+      e.next_impulse = m.next_window_.impulse[k];
+      e.spin = m.window_.spin[k];
+      e.next_spin = m.next_window_.spin[k];
+    }
+    return e;
+  }
+
+  static void install(system& m, particle_store<dim> store, std::vector<extra> extras,
+                      std::vector<index> ids, std::vector<std::uint8_t> ghost,
+                      contact_history<state> history) {
+    m.particles = std::move(store);
+    m.particle_x0.clear();
+    m.particle_origin.clear();
+    for (const extra& e : extras)
+      m.particle_x0.push_back(e.x0), m.particle_origin.push_back(e.origin);
+    // The windows exist after a multi-rate step only (the same steps on every rank).
+    if (!m.window_.impulse.empty()) {
+      m.window_.impulse.clear(), m.window_.spin.clear();
+      m.next_window_.impulse.clear(), m.next_window_.spin.clear();
+      for (const extra& e : extras) {
+        m.window_.impulse.push_back(e.impulse), m.window_.spin.push_back(e.spin);
+        m.next_window_.impulse.push_back(e.next_impulse),
+            m.next_window_.spin.push_back(e.next_spin);
+      }
+    }
+    // A rank's part records the node side of its particle–block contacts for the exchange; the
+    // whole scene adds its own.
+    m.phase_.defer_node_terms = !ids.empty();
+    m.phase_.scene_ids = std::move(ids);
+    m.phase_.ghost = std::move(ghost);
+    m.phase_.restore(history);
+    // The whole scene's particles passed Eq. 2's check before it was decomposed.
+    m.tolerance_checked_for_ = m.particles.size();
+  }
+
+  static void check(const system& m) {
+    require(m.phase_.scene_ids.empty() && m.phase_.ghost.empty(),
+            "distributed_model: the scene is already a rank's part");
+    require(!m.settings.replacement,
+            "distributed_model: replacement of failed elements is not decomposed yet; set "
+            "settings.replacement = false (docs/mpi.md)");
+    require(m.pending_stress_.empty(),
+            "distributed_model: the scene has generated particles waiting for their first "
+            "contacts (Eq. 30); step it once before decomposing it");
+  }
+};
+
+template <class Config>
+class distributed_model : public decomposed<model_host<Config>> {
+  using base = decomposed<model_host<Config>>;
+
+ public:
+  using system = model<Config>;
+  static constexpr int D = system::D;
+  using typename base::settings;
+
+  /// Decomposes `whole`, the complete model, which every rank builds identically (blocks,
+  /// particles, contact table, bonds, settings and time step). Eq. 2's check and, without a
+  /// time step, the stable step are done on the whole model first, as one rank does them.
+  distributed_model(communicator comm, system whole, settings s = {})
+      : base(comm, prepared(std::move(whole)), s, "distributed_model") {}
+
+  /// Decomposes the model of a checkpoint file (io/checkpoint.hpp), written by write_checkpoint
+  /// on any number of ranks or by a one-rank model: rank 0 reads it and every rank restores
+  /// it, with the same checks and, for a bad file, the same `bpcm:` error on every rank.
+  distributed_model(communicator comm, const std::filesystem::path& path, settings s = {})
+      : base(comm, prepared(read_whole(comm, path)), s, "distributed_model") {}
+
+  // ---- the run ----
+
+  void step() { step_with(this->local_.blocks.damping); }
+
+  /// One step with another damping policy (model::step_with).
+  template <damping_policy Damp>
+  void step_with(const Damp& damp) {
+    this->redistribute_if_due();
+    rank_sync sync{this};
+    this->local_.step_synced(damp, sync);
+    this->update_ghosts();
+  }
+
+  /// Steps until `t_end` (model::run_until).
+  void run_until(double t_end) {
+    while (this->local_.time < t_end - 0.5 * this->local_.time_step()) step();
+  }
+
+  /// model::settle: `duration` seconds with local damping α, then everything at rest.
+  void settle(double duration, double alpha = 0.8) {
+    require(duration >= 0.0, "settle duration must be >= 0, got ", duration);
+    system& m = this->local_;
+    const double t0 = m.time;
+    const long long s0 = m.step_count;
+    const local_damping damping(alpha);
+    const auto steps = static_cast<long long>(std::ceil(duration / m.time_step()));
+    for (long long s = 0; s < steps; ++s) step_with(damping);
+    m.end_settling(t0, s0);
+  }
+
+  double time_step() const { return this->local_.time_step(); }
+  long long step_count() const { return this->local_.step_count; }
+
+  // ---- reductions in the one-rank order ----
+
+  /// Kinetic energy of the particles and the block nodes, as model::kinetic_energy sums it
+  /// (every rank gets it).
+  double kinetic_energy() {
+    double e = 0.0;
+    const particle_store<D> whole = this->gather(0);
+    if (this->comm_.rank() == 0) {
+      e = whole.kinetic_energy();
+      const auto& n = this->local_.blocks.nodes;
+      for (index i = 0; i < n.size(); ++i) e += 0.5 * n.m[i] * n.v[i].squaredNorm();
+    }
+    this->comm_.broadcast(e, 0);
+    return e;
+  }
+
+  /// The whole model on every rank (decomposed::gather_system): it continues on one rank, or
+  /// decomposed again on any number of ranks, with the results of the uninterrupted run.
+  system gather_model() { return this->gather_system(); }
+
+  /// Writes the whole model's checkpoint (io/checkpoint.hpp) from rank 0, the file one rank
+  /// would write. Collective; a failure to write stops every rank with rank 0's `bpcm:` error,
+  /// and the previous file at `path` is kept.
+  void write_checkpoint(const std::filesystem::path& path) {
+    const system whole = this->gather_system_on(0, false);
+    std::string problem;
+    if (this->comm_.rank() == 0) try {
+        bpcm::write_checkpoint(whole, path);
+      } catch (const std::exception& e) {
+        problem = e.what();
+      }
+    this->agree_on(problem, 0);
+  }
+
+ private:
+  /// Where the model's step meets the other ranks (see the file comment).
+  struct rank_sync {
+    distributed_model* d;
+
+    void block_reactions(node_store<D>& nodes, const std::vector<block_reaction<D>>& mine) {
+      d->add_block_reactions(nodes, mine);
+    }
+
+    /// The rates of every rank's particle–block springs on the nodes, added in key order.
+    void node_springs(stable_step_bound& on_nodes, const std::vector<node_spring_rate>& mine) {
+      byte_buffer out;
+      for (node_spring_rate r : mine) {
+        if (!d->owns(r.key.a)) continue;
+        r.key.a = d->ids()[static_cast<std::size_t>(r.key.a)];
+        out.put(r);
+      }
+      byte_buffer all = d->comm_.all_gather(out);
+      std::vector<node_spring_rate> rates;
+      while (!all.done()) rates.push_back(all.get<node_spring_rate>());
+      std::sort(rates.begin(), rates.end(), [](const auto& x, const auto& y) {
+        return x.key < y.key || (x.key == y.key && x.j < y.j);
+      });
+      for (const node_spring_rate& r : rates)
+        on_nodes.add_rate(step_class::particle_block_contacts, static_cast<std::size_t>(r.node),
+                          r.rate);
+    }
+
+    /// A ghost's bound is partial: only the owner's counts.
+    void own_particles(stable_step_bound& on_particles) {
+      for (index i = 0; i < d->local_.particles.size(); ++i)
+        if (!d->owns(i)) on_particles.drop(static_cast<std::size_t>(i));
+    }
+
+    /// The smallest limit of each kind over the ranks (the entity of a particle as its global
+    /// id; of two equal limits the lower id, as one rank's scan finds it first).
+    void reduce(particle_step_limits& l) {
+      const auto global = [this](step_limit& s) {
+        if (s.kind == step_entity::particle && s.entity >= 0)
+          s.entity = d->ids()[static_cast<std::size_t>(s.entity)];
+      };
+      global(l.combined);
+      for (step_limit& s : l.of) global(s);
+      byte_buffer out;
+      out.put(l);
+      byte_buffer all = d->comm_.all_gather(out);
+      const auto better = [](const step_limit& x, const step_limit& y) {
+        return x.critical < y.critical || (x.critical == y.critical && x.entity < y.entity);
+      };
+      bool first = true;
+      while (!all.done()) {
+        const auto r = all.get<particle_step_limits>();
+        if (first) {
+          l = r;
+          first = false;
+          continue;
+        }
+        if (better(r.combined, l.combined)) l.combined = r.combined, l.dominant = r.dominant;
+        for (std::size_t c = 0; c < l.of.size(); ++c)
+          if (better(r.of[c], l.of[c])) l.of[c] = r.of[c];
+      }
+    }
+
+    long long sum(long long n) { return d->comm_.sum(n); }
+  };
+
+  /// Eq. 2's check and the first stable step, on the whole model.
+  static system prepared(system whole) {
+    whole.check_contact_tolerance();
+    if (whole.time_step() <= 0.0) whole.use_stable_time_step();
+    return whole;
+  }
+
+  static system read_whole(communicator comm, const std::filesystem::path& path) {
+    byte_buffer message;  // one byte 1 and the file, or one byte 0 and the error
+    if (comm.rank() == 0) {
+      try {
+        const std::vector<unsigned char> file = detail::read_file_bytes(path);
+        message.put(static_cast<unsigned char>(1));
+        for (unsigned char c : file) message.put(c);
+      } catch (const std::exception& e) {
+        message.clear();
+        message.put(static_cast<unsigned char>(0));
+        for (const char* c = e.what(); *c; ++c) message.put(*c);
+      }
+    }
+    comm.broadcast(message, 0);
+    const auto ok = message.get<unsigned char>();
+    const std::span<const std::byte> rest(message.bytes().data() + 1, message.size() - 1);
+    if (!ok) base::rethrow(std::string(reinterpret_cast<const char*>(rest.data()), rest.size()));
+    system whole;
+    restore_checkpoint(whole, {reinterpret_cast<const unsigned char*>(rest.data()), rest.size()},
+                       path.string());
+    return whole;
+  }
+};
+
+}  // namespace bpcm::mpi

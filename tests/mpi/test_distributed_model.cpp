@@ -1,0 +1,163 @@
+// The coupled model decomposed over MPI ranks (mpi/distributed_model.hpp) against the same
+// model on one rank, run by every rank beside the decomposed one: an elastic block dropped on a
+// bed of discs, with more discs raining on it. Particles, block nodes, time steps and the
+// kinetic energy agree bit for bit on 1 to 4 ranks, at one rate and with the block nodes
+// substepped (multi-rate), and a checkpoint written on P ranks continues on 1 and P − 1.
+#include <doctest/doctest.h>
+
+#include "../model_config.hpp"
+
+#include <algorithm>
+#include <bpcm/mesh/structured.hpp>
+#include <bpcm/mpi.hpp>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+using namespace bpcm;
+
+namespace model_ranks {
+
+using coupled_config = test::model_config<2, linear_elastic, single_particle>;
+using coupled_model = model<coupled_config>;
+using decomposed_model = mpi::distributed_model<coupled_config>;
+
+/// An elastic block (8 × 3 cells, Young's modulus `young`) thrown onto a bed of 32 × 6 discs in
+/// a tray of fixed discs, 20 discs falling onto the block. Stiff rock makes the block's elements
+/// set a step far below the discs' springs: the scene for multi-rate stepping.
+coupled_model coupled(double young, int node_substeps) {
+  coupled_model m;
+  const double r = 0.05;
+  contact_material c;
+  c.young = 2e7;
+  c.poisson = 0.25;
+  c.friction_deg = 25;
+  m.set_contact(0, 0, brittle_mohr_coulomb::from(c));
+  const auto fixed = [&m, r](double x, double y) {
+    m.particles.prescribe(m.add_particle(vec<2>(x, y), r, 2500.0, 0), vec<2>::Zero());
+  };
+  for (int i = 0; i < 36; ++i) fixed(-1.75 + 0.1 * i, r);
+  for (int j = 1; j < 10; ++j) fixed(-1.75, r + 0.1 * j), fixed(1.75, r + 0.1 * j);
+  for (int j = 0; j < 6; ++j)
+    for (int i = 0; i < 32; ++i)
+      m.add_particle(vec<2>(-1.55 + 0.1 * i + 0.02 * (j % 2), 0.151 + 0.1001 * j), r, 2500.0, 0);
+  const linear_elastic::params rock{elastic_moduli::from_young_poisson(young, 0.25)};
+  m.add_block(structured_rectangle(vec<2>(-0.8, 0.71), vec<2>(0.8, 1.01), 8, 3), {2500.0, rock}, 0);
+  for (bpcm::index n = 0; n < m.blocks.nodes.size(); ++n) m.blocks.nodes.v[n] = vec<2>(0.5, -2.0);
+  for (int i = 0; i < 20; ++i) {
+    const bpcm::index p = m.add_particle(vec<2>(-0.95 + 0.1 * i, 1.15 + 0.01 * i), r, 2500.0, 0);
+    m.particles.v[p] = vec<2>(0.0, -3.0);
+  }
+  m.set_gravity(vec<2>(0.0, -9.81));
+  m.settings.verlet_skin = 0.01;
+  m.settings.particles_per_chunk = 32;  // many thread chunks, cut by the rank boundaries
+  m.settings.replacement = false;
+  m.settings.node_substeps = node_substeps;
+  m.settings.retime_interval = 50;
+  return m;
+}
+
+/// How many particles of `got` (gathered, by global id) differ from `want` in any quantity.
+long long particles_differing(const particle_store<2>& got, const particle_store<2>& want) {
+  REQUIRE(got.size() == want.size());
+  long long n = 0;
+  for (bpcm::index i = 0; i < got.size(); ++i)
+    n += got.x[i] != want.x[i] || got.v[i] != want.v[i] || got.w[i] != want.w[i] ||
+         got.q[i] != want.q[i];
+  return n;
+}
+
+/// The one-rank and the decomposed run side by side: `steps` steps, checked at the end.
+void run_both(double young, int node_substeps, long steps) {
+  mpi::communicator world;
+  coupled_model one = coupled(young, node_substeps);
+  decomposed_model many(world, coupled(young, node_substeps));
+  long long on_block = 0, substeps = 0;
+  long long dt_differ = 0;
+  for (long s = 0; s < steps; ++s) {
+    one.step();
+    many.step();
+    long long n = 0;
+    for (const auto& c : one.contacts()) n += c.key.kind == contact_kind::particle_block;
+    on_block = std::max(on_block, n);
+    substeps = std::max<long long>(substeps, one.last_step_substeps());
+    dt_differ += many.time_step() != one.time_step();
+  }
+  CHECK(dt_differ == 0);
+  CHECK(particles_differing(many.gather_model().particles, one.particles) == 0);
+  CHECK(many.local().blocks.nodes.x == one.blocks.nodes.x);
+  CHECK(many.local().blocks.nodes.v == one.blocks.nodes.v);
+  CHECK(many.local().blocks.elements.stress == one.blocks.elements.stress);
+  CHECK(many.kinetic_energy() == one.kinetic_energy());
+  CHECK(many.contact_count() == static_cast<long long>(one.contacts().size()));
+  CHECK(many.local().step_estimates() == one.step_estimates());
+  CHECK(many.local().last_step_report().governing == one.last_step_report().governing);
+  // The scene did what it is for: the block sits in the discs, the ranks share them.
+  MESSAGE("E = ", young, ", node substeps ", node_substeps, ": most particle-block contacts ",
+          on_block, ", most substeps taken ", substeps, ", redistributions ",
+          many.redistributions());
+  CHECK(on_block > 10);
+  CHECK(many.redistributions() > 2);
+  if (node_substeps != 1) CHECK(substeps > 1);
+  if (world.size() > 1) {
+    CHECK(many.owned_count() < many.global_count());
+    CHECK(world.sum(many.owned_count()) == many.global_count());
+  }
+}
+
+}  // namespace model_ranks
+
+using namespace model_ranks;
+
+TEST_CASE("a soft block thrown on a bed of discs: the decomposed model is bit-identical") {
+  run_both(5e7, 1, 1500);
+}
+
+TEST_CASE("a stiff block, its nodes substepped: the decomposed multi-rate model is bit-identical") {
+  SUBCASE("four substeps") {
+    run_both(1e10, 4, 600);
+  }
+  SUBCASE("the split chosen from the rates") {
+    run_both(1e10, 0, 600);
+  }
+}
+
+TEST_CASE("a coupled checkpoint written on P ranks continues on one rank and on P − 1 ranks") {
+  mpi::communicator world;
+  const long first = 500, then = 500;
+  coupled_model straight = coupled(5e7, 1);
+  for (long s = 0; s < first + then; ++s) straight.step();
+  decomposed_model many(world, coupled(5e7, 1));
+  for (long s = 0; s < first; ++s) many.step();
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() /
+      ("bpcm_test_mpi_model_" + std::to_string(world.size()) + ".bpcm");
+  many.write_checkpoint(file);
+  coupled_model alone;
+  read_checkpoint(alone, file);
+  for (long s = 0; s < then; ++s) alone.step();
+  CHECK(particles_differing(alone.particles, straight.particles) == 0);
+  CHECK(alone.blocks.nodes.x == straight.blocks.nodes.x);
+  const int q = std::max(1, world.size() - 1);
+  MPI_Comm sub = MPI_COMM_NULL;
+  MPI_Comm_split(world.native(), world.rank() < q ? 0 : MPI_UNDEFINED, world.rank(), &sub);
+  if (sub != MPI_COMM_NULL) {
+    decomposed_model fewer(mpi::communicator(sub), file);
+    for (long s = 0; s < then; ++s) fewer.step();
+    CHECK(particles_differing(fewer.gather_model().particles, straight.particles) == 0);
+    CHECK(fewer.local().blocks.nodes.x == straight.blocks.nodes.x);
+    MPI_Comm_free(&sub);
+  }
+  MPI_Barrier(world.native());
+  if (world.rank() == 0) std::filesystem::remove(file);
+}
+
+TEST_CASE("distributed_model refuses what it does not decompose yet, on every rank") {
+  mpi::communicator world;
+  coupled_model m = coupled(5e7, 1);
+  m.settings.replacement = true;
+  CHECK_THROWS_WITH_AS(decomposed_model(world, std::move(m)),
+                       doctest::Contains("bpcm: distributed_model: replacement of failed elements "
+                                         "is not decomposed yet"),
+                       bpcm::error);
+}
