@@ -2,7 +2,9 @@
 // model on one rank, run by every rank beside the decomposed one: an elastic block dropped on a
 // bed of discs, with more discs raining on it. Particles, block nodes, time steps and the
 // kinetic energy agree bit for bit on 1 to 4 ranks, at one rate and with the block nodes
-// substepped (multi-rate), and a checkpoint written on P ranks continues on 1 and P − 1.
+// substepped (multi-rate), and a checkpoint written on P ranks continues on 1 and P − 1. A weak
+// block breaks: its failed elements are replaced by particles on every rank, each kept by the
+// rank of its region, with the Eq. 30 preloads of one rank.
 #include <doctest/doctest.h>
 
 #include "../model_config.hpp"
@@ -22,11 +24,11 @@ using coupled_config = test::model_config<2, linear_elastic, single_particle>;
 using coupled_model = model<coupled_config>;
 using decomposed_model = mpi::distributed_model<coupled_config>;
 
-/// An elastic block (8 × 3 cells, Young's modulus `young`) thrown onto a bed of 32 × 6 discs in
-/// a tray of fixed discs, 20 discs falling onto the block. Stiff rock makes the block's elements
-/// set a step far below the discs' springs: the scene for multi-rate stepping.
-coupled_model coupled(double young, int node_substeps) {
-  coupled_model m;
+/// A block (8 × 3 cells of `rock`) thrown onto a bed of 32 × 6 discs in a tray of fixed discs,
+/// 20 discs falling onto the block.
+template <class Model>
+Model thrown_block(const block_material<typename Model::block_law_type>& rock) {
+  Model m;
   const double r = 0.05;
   contact_material c;
   c.young = 2e7;
@@ -41,8 +43,7 @@ coupled_model coupled(double young, int node_substeps) {
   for (int j = 0; j < 6; ++j)
     for (int i = 0; i < 32; ++i)
       m.add_particle(vec<2>(-1.55 + 0.1 * i + 0.02 * (j % 2), 0.151 + 0.1001 * j), r, 2500.0, 0);
-  const linear_elastic::params rock{elastic_moduli::from_young_poisson(young, 0.25)};
-  m.add_block(structured_rectangle(vec<2>(-0.8, 0.71), vec<2>(0.8, 1.01), 8, 3), {2500.0, rock}, 0);
+  m.add_block(structured_rectangle(vec<2>(-0.8, 0.71), vec<2>(0.8, 1.01), 8, 3), rock, 0);
   for (bpcm::index n = 0; n < m.blocks.nodes.size(); ++n) m.blocks.nodes.v[n] = vec<2>(0.5, -2.0);
   for (int i = 0; i < 20; ++i) {
     const bpcm::index p = m.add_particle(vec<2>(-0.95 + 0.1 * i, 1.15 + 0.01 * i), r, 2500.0, 0);
@@ -51,9 +52,17 @@ coupled_model coupled(double young, int node_substeps) {
   m.set_gravity(vec<2>(0.0, -9.81));
   m.settings.verlet_skin = 0.01;
   m.settings.particles_per_chunk = 32;  // many thread chunks, cut by the rank boundaries
+  m.settings.retime_interval = 50;
+  return m;
+}
+
+/// An elastic block of Young's modulus `young`: stiff rock makes the block's elements set a step
+/// far below the discs' springs, the scene for multi-rate stepping.
+coupled_model coupled(double young, int node_substeps) {
+  const linear_elastic::params rock{elastic_moduli::from_young_poisson(young, 0.25)};
+  coupled_model m = thrown_block<coupled_model>({2500.0, rock});
   m.settings.replacement = false;
   m.settings.node_substeps = node_substeps;
-  m.settings.retime_interval = 50;
   return m;
 }
 
@@ -152,12 +161,38 @@ TEST_CASE("a coupled checkpoint written on P ranks continues on one rank and on 
   if (world.rank() == 0) std::filesystem::remove(file);
 }
 
-TEST_CASE("distributed_model refuses what it does not decompose yet, on every rank") {
+TEST_CASE_TEMPLATE("a weak block breaking on the discs: replacement on every rank, bit for bit",
+                   Generation, single_particle, random_cluster) {
+  using breaking_model = model<test::model_config<2, mohr_coulomb_softening, Generation>>;
+  using decomposed_breaking =
+      mpi::distributed_model<test::model_config<2, mohr_coulomb_softening, Generation>>;
   mpi::communicator world;
-  coupled_model m = coupled(5e7, 1);
-  m.settings.replacement = true;
-  CHECK_THROWS_WITH_AS(decomposed_model(world, std::move(m)),
-                       doctest::Contains("bpcm: distributed_model: replacement of failed elements "
-                                         "is not decomposed yet"),
-                       bpcm::error);
+  const long steps = 1500;
+  breaking_model one = thrown_block<breaking_model>(test::softening_rock(5e7, 2e4));
+  decomposed_breaking many(world, thrown_block<breaking_model>(test::softening_rock(5e7, 2e4)));
+  for (long s = 0; s < steps; ++s) one.step(), many.step();
+  const breaking_model whole = many.gather_model();
+  CHECK(particles_differing(whole.particles, one.particles) == 0);
+  CHECK(many.global_count() == one.particles.size());
+  CHECK(whole.particle_origin == one.particle_origin);
+  CHECK(many.local().blocks.nodes.x == one.blocks.nodes.x);
+  CHECK(many.local().blocks.elements.alive == one.blocks.elements.alive);
+  CHECK(many.kinetic_energy() == one.kinetic_energy());
+  CHECK(many.contact_count() == static_cast<long long>(one.contacts().size()));
+  CHECK(many.time_step() == one.time_step());
+  REQUIRE(many.local().replacements.size() == one.replacements.size());
+  long long records = 0;
+  for (std::size_t k = 0; k < one.replacements.size(); ++k) {
+    const auto &a = many.local().replacements[k], &b = one.replacements[k];
+    records += a.element != b.element || a.first_particle != b.first_particle ||
+               a.particle_count != b.particle_count || a.preload_energy != b.preload_energy;
+  }
+  CHECK(records == 0);
+  // The scene did what it is for: elements failed, their particles were preloaded (Eq. 30).
+  double preload = 0.0;
+  for (const auto& r : one.replacements) preload += r.preload_energy;
+  MESSAGE("replaced elements ", one.replacements.size(), ", particles ", one.particles.size(),
+          ", preload energy ", preload, " J");
+  CHECK(one.replacements.size() > 3);
+  CHECK(preload > 0.0);
 }

@@ -17,7 +17,8 @@
 ///     using state = …; using law = …;       // contact state and law
 ///     using extra = …;                      // trivially copyable, travels with each particle
 ///     static const periodic_box<dim>& box(const system&);
-///     static double reach_margin(const system&);  // tolerance + skin of the candidates
+///     static double reach_margin(const system&, double r_max);  // beyond 2 r_max: tolerance
+///                                                               // + skin of the candidates
 ///     static bool needs_rebuild(const system&);   // the skin's trigger
 ///     static extra extra_of(const system&, index i);
 ///     static void install(system&, particle_store<dim>, std::vector<extra>,
@@ -32,6 +33,8 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <exception>
+#include <filesystem>
 #include <limits>
 #include <numeric>
 #include <string>
@@ -42,6 +45,7 @@
 #include "bpcm/core/error.hpp"
 #include "bpcm/couple/particle_block_force.hpp"
 #include "bpcm/detect/periodic.hpp"
+#include "bpcm/io/checkpoint.hpp"
 #include "bpcm/law/contact_history.hpp"
 #include "bpcm/law/traits.hpp"
 #include "bpcm/mpi/communicator.hpp"
@@ -204,6 +208,43 @@ class decomposed {
     rethrow(text);
   }
 
+  /// Runs `write` (a file's writing) on rank 0; an error there stops every rank with it.
+  template <class Write>
+  void on_root(Write&& write) {
+    std::string problem;
+    if (comm_.rank() == 0) try {
+        write();
+      } catch (const std::exception& e) {
+        problem = e.what();
+      }
+    agree_on(problem, 0);
+  }
+
+  /// The bytes of the file at `path`, read by rank 0, on every rank (a machine of many nodes
+  /// need not share a file system); a file that rank 0 cannot read stops every rank with its
+  /// error.
+  static std::vector<unsigned char> file_from_root(communicator comm,
+                                                   const std::filesystem::path& path) {
+    byte_buffer message;  // one byte 1 and the file, or one byte 0 and the error
+    if (comm.rank() == 0) {
+      try {
+        const std::vector<unsigned char> file = detail::read_file_bytes(path);
+        message.put(static_cast<unsigned char>(1));
+        for (unsigned char c : file) message.put(c);
+      } catch (const std::exception& e) {
+        message.clear();
+        message.put(static_cast<unsigned char>(0));
+        for (const char* c = e.what(); *c; ++c) message.put(*c);
+      }
+    }
+    comm.broadcast(message, 0);
+    const auto ok = message.get<unsigned char>();
+    const auto* rest = reinterpret_cast<const unsigned char*>(message.bytes().data()) + 1;
+    const std::size_t n = message.size() - 1;
+    if (!ok) rethrow(std::string(reinterpret_cast<const char*>(rest), n));
+    return std::vector<unsigned char>(rest, rest + n);
+  }
+
   /// Throws the bpcm::error whose message is `what` (which has its "bpcm: " already).
   [[noreturn]] static void rethrow(const std::string& what) {
     const std::string prefix = "bpcm: ";
@@ -213,8 +254,53 @@ class decomposed {
   /// The rebuild test of every step (one reduction; just distributed: the local system
   /// rebuilds at this step anyway), and the redistribution if any rank's skin asks for it.
   void redistribute_if_due() {
-    if (!fresh_ && comm_.any(Host::needs_rebuild(local_))) redistribute(false);
+    if (!fresh_ && (added_ || comm_.any(Host::needs_rebuild(local_)))) redistribute(false);
     fresh_ = false;
+    added_ = false;
+  }
+
+  /// Particles appended to the local store from `first` on, the same on every rank (the
+  /// particles of a replacement). They get the global ids after the last and the owners of
+  /// their regions, and join the ghost updates of the ranks within the ghost reach, which every
+  /// rank works out alike, so the decomposition holds them without a redistribution: one at a
+  /// step that one rank does not rebuild at would end the candidates' states early. A rank keeps
+  /// the others too, as copies beyond its reach, until its next redistribution; like a ghost,
+  /// such a copy cannot meet an owned particle before the skin asks for a rebuild. Returns this
+  /// rank's ghost flag for each new particle.
+  std::vector<std::uint8_t> adopt(index first) {
+    const particle_store<D>& ps = local_.particles;
+    std::vector<std::uint8_t> ghost;
+    double r_new = 0.0;
+    for (index i = first; i < ps.size(); ++i) r_new = std::max(r_new, ps.r[i]);
+    // A particle larger than the reach allows: the next step redistributes (and cuts the states
+    // of the candidates out of contact short).
+    if (r_new > reach_radius_) added_ = true;
+    std::vector<int> ghosts_of;
+    for (index i = first; i < ps.size(); ++i) {
+      const vec<D> x = wrapped(ps.x[i]);
+      const int owner = rcb_.owner(x);
+      ids_.push_back(static_cast<index>(global_count_ + (i - first)));
+      owner_.push_back(owner);
+      ghosts_of.clear();
+      ranks_near(x, reach_, [&](int r) {
+        if (r != owner && std::find(ghosts_of.begin(), ghosts_of.end(), r) == ghosts_of.end())
+          ghosts_of.push_back(r);
+      });
+      const bool here =
+          std::find(ghosts_of.begin(), ghosts_of.end(), comm_.rank()) != ghosts_of.end();
+      if (owner == comm_.rank())
+        for (int g : ghosts_of) send_to_[static_cast<std::size_t>(g)].push_back(i);
+      else if (here)
+        recv_from_[static_cast<std::size_t>(owner)].push_back(i);
+      ghost.push_back(owner != comm_.rank() ? 1 : 0);
+    }
+    global_count_ += ps.size() - first;
+    neighbours_.clear();
+    for (int r = 0; r < comm_.size(); ++r)
+      if (!send_to_[static_cast<std::size_t>(r)].empty() ||
+          !recv_from_[static_cast<std::size_t>(r)].empty())
+        neighbours_.push_back(r);
+    return ghost;
   }
 
   /// The whole scene on `root` (and on every rank when `everywhere`; the rank's own system
@@ -371,7 +457,7 @@ class decomposed {
     double r_max = 0.0;
     for (double r : local_.particles.r) r_max = std::max(r_max, r);
     r_max = comm_.max(r_max);
-    return 2.0 * r_max + Host::reach_margin(local_);
+    return 2.0 * r_max + Host::reach_margin(local_, r_max);
   }
 
   /// Calls fn(rank) for every rank whose region is within `reach` of x, periodic images
@@ -457,6 +543,10 @@ class decomposed {
     }
     balance(weight, where);
     const double reach = ghost_reach();
+    reach_ = reach;
+    reach_radius_ = 0.0;
+    for (double r : ps.r) reach_radius_ = std::max(reach_radius_, r);
+    reach_radius_ = comm_.max(reach_radius_);
     // The states of the pairs whose lower particle is sent from here, by particle, in key order.
     std::vector<std::size_t> first(n + 1, 0);
     for (const contact_key& k : h.keys()) ++first[static_cast<std::size_t>(k.a) + 1];
@@ -653,6 +743,9 @@ class decomposed {
   long long decompositions_ = 0, redistributions_ = 0;
   double imbalance_ = 1.0;
   bool fresh_ = false;  // redistributed since the last step
+  bool added_ = false;  // particles too large for the reach appended since the last step (adopt)
+  double reach_ = 0.0;  // the ghost reach of the last redistribution
+  double reach_radius_ = 0.0;  // and the largest radius it was measured for
 };
 
 }  // namespace bpcm::mpi

@@ -64,7 +64,7 @@ struct dem_host {
   using extra = no_extra;
 
   static const periodic_box<D>& box(const system& s) { return s.box; }
-  static double reach_margin(const system& s) { return s.skin.margin(s.contact_tolerance); }
+  static double reach_margin(const system& s, double) { return s.skin.margin(s.contact_tolerance); }
   static bool needs_rebuild(const system& s) {
     return s.skin.needs_rebuild(s.particles.x, s.block_nodes.x);
   }

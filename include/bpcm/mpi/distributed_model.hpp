@@ -16,24 +16,35 @@
 ///     after the particle forces and at every node substep of a multi-rate step;
 ///   - the stable step: the node rates of the particle–block springs the same way; the
 ///     particles' limits over the owned particles only (a ghost's are partial), reduced to the
-///     smallest, and the work counts of the multi-rate choice summed.
+///     smallest, and the work counts of the multi-rate choice summed;
+///   - replacement: every rank replaces the same elements (they are replicated) with the same
+///     random numbers, so every rank makes the same particles; they take the global ids after the
+///     last, belong to the rank of their region and join the ghost updates of the ranks within
+///     the ghost reach, all worked out alike on every rank (decomposed::adopt); the reach of the
+///     replaced sides is measured while every rank holds them all, and Eq. 30 runs on every
+///     rank's generated contacts together, gathered in key order, so the preloads and the
+///     replacement records are one rank's;
+///   - the ghosts are updated right after the integration, before a replacement or a
+///     re-estimate of the step reads their positions.
 /// The kinetic energy and the gathered model are formed in the one-rank order on rank 0.
 ///
-/// Not decomposed yet (each refused with a `bpcm:` error at the start): replacement of failed
-/// elements, whose generated particles and Eq. 30 preloads would have to be made on every rank
-/// from the same element; and a scene already built in parts.
+/// Not decomposed: the blocks' own work (every rank computes every element and block–block
+/// contact), a scene built in parts, the energy budget and the run's output (docs/mpi.md).
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <exception>
 #include <filesystem>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/time_step.hpp"
+#include "bpcm/couple/generated_contacts.hpp"
 #include "bpcm/io/checkpoint.hpp"
 #include "bpcm/mpi/communicator.hpp"
 #include "bpcm/mpi/decomposed.hpp"
@@ -55,11 +66,17 @@ struct model_host {
     index origin;
     vec<dim> impulse, next_impulse;
     angular<dim> spin, next_spin;
+    std::uint8_t generated;  ///< waits for its first contacts, with its element's stress
+    voigt stress;
   };
+  using generated = generated_contacts<dim, law>;
 
   static const periodic_box<dim>& box(const system& m) { return m.phase_.box; }
-  static double reach_margin(const system& m) {
-    return m.settings.contact_tolerance + m.settings.verlet_skin;
+  /// The candidates' margin, and with replacement the widest reach of a replaced element's
+  /// sides in the detection of its particles' first contacts (less than a diameter, Eq. 2).
+  static double reach_margin(const system& m, double r_max) {
+    return m.settings.contact_tolerance + m.settings.verlet_skin +
+           (m.settings.replacement ? 2.0 * r_max : 0.0);
   }
   static bool needs_rebuild(const system& m) {
     return m.phase_.skin.needs_rebuild(m.particles.x, m.blocks.nodes.x);
@@ -68,8 +85,15 @@ struct model_host {
 
   static extra extra_of(const system& m, index i) {
     const auto k = static_cast<std::size_t>(i);
-    extra e{m.particle_x0[k], m.particle_origin[k],           vec<dim>::Zero(),
-            vec<dim>::Zero(), dimension<dim>::zero_angular(), dimension<dim>::zero_angular()};
+    extra e{m.particle_x0[k],
+            m.particle_origin[k],
+            vec<dim>::Zero(),
+            vec<dim>::Zero(),
+            dimension<dim>::zero_angular(),
+            dimension<dim>::zero_angular(),
+            0,
+            voigt::Zero()};
+    if (const voigt* s = generated::stress_of(m.pending_stress_, i)) e.generated = 1, e.stress = *s;
     if (!m.window_.impulse.empty()) {
       e.impulse = m.window_.impulse[k];
       e.next_impulse = m.next_window_.impulse[k];
@@ -85,8 +109,13 @@ struct model_host {
     m.particles = std::move(store);
     m.particle_x0.clear();
     m.particle_origin.clear();
-    for (const extra& e : extras)
-      m.particle_x0.push_back(e.x0), m.particle_origin.push_back(e.origin);
+    m.pending_stress_.clear();
+    for (std::size_t k = 0; k < extras.size(); ++k) {
+      const extra& e = extras[k];
+      m.particle_x0.push_back(e.x0);
+      m.particle_origin.push_back(e.origin);
+      if (e.generated) m.pending_stress_.push_back({static_cast<index>(k), e.stress});
+    }
     // The windows exist after a multi-rate step only (the same steps on every rank).
     if (!m.window_.impulse.empty()) {
       m.window_.impulse.clear(), m.window_.spin.clear();
@@ -107,12 +136,25 @@ struct model_host {
     m.tolerance_checked_for_ = m.particles.size();
   }
 
+  /// After a replacement generated the particles from local number `first` on (the same on
+  /// every rank, each rank holding them all): Eq. 2's check and the reach of the replaced sides
+  /// on all of them; the replacement records take global ids; `ids` are the local particles'
+  /// global ids, `ghost` this rank's ghost flags of the new ones.
+  static void adopt(system& m, index first, std::size_t records, long long first_id,
+                    const std::vector<index>& ids, const std::vector<std::uint8_t>& ghost) {
+    m.check_contact_tolerance();
+    m.measure_pending_reach();
+    for (std::size_t k = records; k < m.replacements.size(); ++k)
+      m.replacements[k].first_particle =
+          static_cast<index>(first_id + (m.replacements[k].first_particle - first));
+    for (index i = first; i < m.particles.size(); ++i)
+      m.phase_.scene_ids.push_back(ids[static_cast<std::size_t>(i)]);
+    m.phase_.ghost.insert(m.phase_.ghost.end(), ghost.begin(), ghost.end());
+  }
+
   static void check(const system& m) {
     require(m.phase_.scene_ids.empty() && m.phase_.ghost.empty(),
             "distributed_model: the scene is already a rank's part");
-    require(!m.settings.replacement,
-            "distributed_model: replacement of failed elements is not decomposed yet; set "
-            "settings.replacement = false (docs/mpi.md)");
     require(m.pending_stress_.empty(),
             "distributed_model: the scene has generated particles waiting for their first "
             "contacts (Eq. 30); step it once before decomposing it");
@@ -150,7 +192,6 @@ class distributed_model : public decomposed<model_host<Config>> {
     this->redistribute_if_due();
     rank_sync sync{this};
     this->local_.step_synced(damp, sync);
-    this->update_ghosts();
   }
 
   /// Steps until `t_end` (model::run_until).
@@ -271,6 +312,121 @@ class distributed_model : public decomposed<model_host<Config>> {
     }
 
     long long sum(long long n) { return d->comm_.sum(n); }
+
+    /// The ghosts' new positions and velocities, before replacement and a re-estimate of the
+    /// step read them.
+    void integrated(system&) { d->update_ghosts(); }
+
+    /// The particles of this step's replacements (every rank made them all, from the same
+    /// elements and the same random numbers).
+    void particles_added(system& m, index first, std::size_t records) {
+      const long long first_id = d->global_count();
+      const std::vector<std::uint8_t> ghost = d->adopt(first);
+      model_host<Config>::adopt(m, first, records, first_id, d->ids(), ghost);
+    }
+
+    /// Eq. 30 on every rank's generated contacts together: each contact from the owner of its
+    /// first particle, with what its initialisation reads (state, parameters, kinematics, the
+    /// origins and stresses of its particles), in key order on every rank; the states that
+    /// come out are put back into the contacts this rank holds.
+    template <class G, class Stresses, class Origin, class Params, class Kinematics, class Run>
+    void initialise_generated(G& g, const Stresses& stresses, const Origin& origin,
+                              Params&& params_of, Kinematics&& kinematics, Run&& run) {
+      using contact = active_contact<D>;
+      using state = typename system::state;
+      using params = std::remove_cvref_t<decltype(params_of(std::declval<const contact&>()))>;
+      using motion = std::remove_cvref_t<decltype(kinematics(std::declval<const contact&>()))>;
+      struct entry {
+        contact c;
+        state st;
+        params p;
+        motion k;
+        index origin_a, origin_b;
+        std::uint8_t generated_a, generated_b;
+        voigt stress_a, stress_b;
+      };
+      const std::vector<index>& ids = d->ids();
+      const auto pair = [](const contact& c) {
+        return c.key.kind == contact_kind::particle_particle;
+      };
+      byte_buffer out;
+      for (std::size_t i = 0; i < g.contacts.size(); ++i) {
+        const contact& c = g.contacts[i];
+        if (!d->owns(c.key.a)) continue;
+        entry e{c, *g.states[i],  params_of(c), kinematics(c), origin[c.key.a], no_index, 0,
+                0, voigt::Zero(), voigt::Zero()};
+        e.c.key.a = ids[static_cast<std::size_t>(c.key.a)];
+        if (const voigt* s = G::stress_of(stresses, c.key.a)) e.generated_a = 1, e.stress_a = *s;
+        if (pair(c)) {
+          e.c.key.b = ids[static_cast<std::size_t>(c.key.b)];
+          e.origin_b = origin[c.key.b];
+          if (const voigt* s = G::stress_of(stresses, c.key.b)) e.generated_b = 1, e.stress_b = *s;
+        }
+        out.put(e);
+      }
+      byte_buffer all = d->comm_.all_gather(out);
+      std::vector<entry> es;
+      while (!all.done()) es.push_back(all.get<entry>());
+      std::sort(es.begin(), es.end(),
+                [](const entry& x, const entry& y) { return x.c.key < y.c.key; });
+      // The particles met, numbered in the order of their global ids (which keeps the key order).
+      std::vector<index> met;
+      for (const entry& e : es) {
+        met.push_back(e.c.key.a);
+        if (pair(e.c)) met.push_back(e.c.key.b);
+      }
+      std::sort(met.begin(), met.end());
+      met.erase(std::unique(met.begin(), met.end()), met.end());
+      const auto number = [&met](index id) {
+        return static_cast<index>(std::lower_bound(met.begin(), met.end(), id) - met.begin());
+      };
+      G whole;
+      std::vector<state> states;
+      std::vector<params> ps;
+      std::vector<motion> ks;
+      typename G::stress_list whole_stresses;
+      std::vector<index> whole_origin(met.size(), no_index);
+      for (const entry& e : es) {
+        contact c = e.c;
+        c.key.a = number(e.c.key.a);
+        whole_origin[static_cast<std::size_t>(c.key.a)] = e.origin_a;
+        if (e.generated_a) whole_stresses.push_back({c.key.a, e.stress_a});
+        if (pair(c)) {
+          c.key.b = number(e.c.key.b);
+          whole_origin[static_cast<std::size_t>(c.key.b)] = e.origin_b;
+          if (e.generated_b) whole_stresses.push_back({c.key.b, e.stress_b});
+        }
+        whole.contacts.push_back(c);
+        states.push_back(e.st);
+        ps.push_back(e.p);
+        ks.push_back(e.k);
+      }
+      std::sort(whole_stresses.begin(), whole_stresses.end(),
+                [](const auto& x, const auto& y) { return x.first < y.first; });
+      whole_stresses.erase(
+          std::unique(whole_stresses.begin(), whole_stresses.end(),
+                      [](const auto& x, const auto& y) { return x.first == y.first; }),
+          whole_stresses.end());
+      for (state& st : states) whole.states.push_back(&st);
+      const auto at = [&whole](const contact& c) {
+        return static_cast<std::size_t>(&c - whole.contacts.data());
+      };
+      run(
+          whole, whole_stresses, std::span<const index>(whole_origin),
+          [&](const contact& c) -> const params& { return ps[at(c)]; },
+          [&](const contact& c) { return ks[at(c)]; });
+      for (std::size_t i = 0; i < g.contacts.size(); ++i) {
+        contact_key key = g.contacts[i].key;
+        key.a = ids[static_cast<std::size_t>(key.a)];
+        if (key.kind == contact_kind::particle_particle)
+          key.b = ids[static_cast<std::size_t>(key.b)];
+        const auto it =
+            std::lower_bound(es.begin(), es.end(), key,
+                             [](const entry& e, const contact_key& k) { return e.c.key < k; });
+        if (it != es.end() && it->c.key == key)
+          *g.states[i] = states[static_cast<std::size_t>(it - es.begin())];
+      }
+    }
   };
 
   /// Eq. 2's check and the first stable step, on the whole model.

@@ -172,6 +172,19 @@ struct one_rank {
   void own_particles(stable_step_bound&) {}
   void reduce(particle_step_limits&) {}
   long long sum(long long n) { return n; }
+  /// After the integration, before replacement and any estimate of the step that reads the
+  /// particles' new positions.
+  template <class M>
+  void integrated(M&) {}
+  template <class M>
+  void particles_added(M&, index, std::size_t) {}
+  /// Eq. 30 on the generated contacts this rank found: `run(g, stresses, origin, params_of,
+  /// kinematics)` initialises them.
+  template <class G, class Stresses, class Origin, class Params, class Kinematics, class Run>
+  void initialise_generated(G& g, const Stresses& stresses, const Origin& origin,
+                            Params&& params_of, Kinematics&& kinematics, Run&& run) {
+    run(g, stresses, std::span<const index>(origin), params_of, kinematics);
+  }
 };
 
 namespace mpi {
@@ -358,7 +371,7 @@ class model {
   /// step_report with the particles of all ranks (`sync`, see one_rank).
   template <class Sync>
   time_step_report step_report_with(Sync& sync) {
-    detect();
+    detect_with(sync);
     time_step_report r;
     r.element_safety = settings.element_safety;
     r.contact_safety = settings.contact_safety;
@@ -498,7 +511,7 @@ class model {
         step_count % settings.retime_interval == 0)
       estimate_time_step_with(sync);
     if (!auto_step_) substeps_ = std::max(settings.node_substeps, 1);
-    detect();
+    detect_with(sync);
     if (substeps_ > 1) {
       multi_rate_step(damp, sync, observers...);
       return;
@@ -530,6 +543,7 @@ class model {
     last_step_ = dt_;
     last_node_step_ = dt_;
     last_substeps_ = 1;
+    sync.integrated(*this);
     finish_step(sync);
   }
 
@@ -656,6 +670,7 @@ class model {
     replacements.push_back({time, e, first, static_cast<index>(spawned_.size()), 0.0, strain_energy,
                             snap.consistent_kinetic_energy() - snap.lumped_kinetic_energy()});
     topology_changed_ = true;
+    replaced_waiting_ = replaced_waiting_ || !spawned_.empty();
   }
 
   // ---- observation ----
@@ -730,7 +745,7 @@ class model {
   void refresh_topology() {
     // Facets a replacement freed: those new since the last refresh (ids cell·(D+1) + local side).
     std::vector<index> before;
-    if (!pending_stress_.empty())
+    if (generated_waiting())
       for (std::size_t f = 0; f < facets_.size(); ++f) before.push_back(facet_id(f));
     std::sort(before.begin(), before.end());
     const index ne = blocks.elements.size();
@@ -754,7 +769,7 @@ class model {
           facet_local_[f] = k;
     }
     freed_.assign(facets_.size(), 0);
-    if (!pending_stress_.empty())
+    if (generated_waiting())
       for (std::size_t f = 0; f < facets_.size(); ++f)
         freed_[f] = std::binary_search(before.begin(), before.end(), facet_id(f)) ? 0 : 1;
     semi_springs_.indent = settings.semi_spring_indent;
@@ -823,6 +838,11 @@ class model {
   /// the first contacts of generated particles, and the block–block contacts. The particle
   /// contacts themselves are found by the particle phase inside its force pass.
   void detect() {
+    one_rank alone;
+    detect_with(alone);
+  }
+  template <class Sync>
+  void detect_with(Sync& sync) {
     if (topology_changed_ || particles.size() != tolerance_checked_for_ ||
         settings.contact_tolerance != phase_.contact_tolerance)
       check_contact_tolerance();
@@ -833,19 +853,15 @@ class model {
     configure_phase();
     // After a replacement: the contacts now, screened (freed facets are screened here only),
     // and the first contacts of the generated particles initialised.
-    if (!pending_stress_.empty() || !freed_.empty()) {
+    if (generated_waiting() || !freed_.empty()) {
       // The first contacts of generated particles are found out to their sides' reach
       // (couple/generated_contacts.hpp): the single inscribed particle touches one side only.
-      using generated = generated_contacts<D, contact_law_type>;
-      std::sort(pending_stress_.begin(), pending_stress_.end(),
-                [](const auto& a, const auto& b) { return a.first < b.first; });
-      const auto reach =
-          generated::reach_of_sides(pending_stress_, particle_origin, particles.x, particles.r,
-                                    [this](index e) { return snapshot_of(e); });
-      phase_.contact_tolerance = generated::widest(reach, settings.contact_tolerance);
+      if (generated_waiting() && pending_reach_.empty()) measure_pending_reach();
+      phase_.contact_tolerance = generated_contacts<D, contact_law_type>::widest(
+          pending_reach_, settings.contact_tolerance);
       phase_.detect(scene(), replacement_screen{this});
       phase_.contact_tolerance = settings.contact_tolerance;
-      if (!pending_stress_.empty()) initialise_generated_contacts(reach);
+      if (generated_waiting()) initialise_generated_contacts(sync);
     }
     freed_.clear();
     semi_springs_.detect(block_scene_of(), phase_.table());
@@ -882,10 +898,25 @@ class model {
     }
   };
 
+  /// Whether particles generated by a replacement wait for their first contacts (on every rank
+  /// of a decomposed model alike, whether or not this rank holds some of them).
+  bool generated_waiting() const { return replaced_waiting_ || !pending_stress_.empty(); }
+
+  /// How far the sides of each element replaced since the last detection reach
+  /// (generated_contacts::reach_of_sides), from all of the element's generated particles.
+  void measure_pending_reach() {
+    std::sort(pending_stress_.begin(), pending_stress_.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    pending_reach_ = generated_contacts<D, contact_law_type>::reach_of_sides(
+        pending_stress_, particle_origin, particles.x, particles.r,
+        [this](index e) { return snapshot_of(e); });
+  }
+
   /// The first contacts of the particles generated by the last replacements, found at the
-  /// current positions, bonded and preloaded by Eq. 30 (couple/generated_contacts.hpp).
-  void initialise_generated_contacts(
-      const std::vector<typename generated_contacts<D, contact_law_type>::side_reach>& reach) {
+  /// current positions, bonded and preloaded by Eq. 30 (couple/generated_contacts.hpp); the
+  /// contacts of every rank together (`sync`) in a decomposed model.
+  template <class Sync>
+  void initialise_generated_contacts(Sync& sync) {
     generated_contacts<D, contact_law_type> g;
     phase_.visit_contacts(scene(), [&](const particle_contact& c, state& st) {
       const bool pair = c.key.kind == contact_kind::particle_particle;
@@ -895,18 +926,25 @@ class model {
       g.contacts.push_back(c);
       g.states.push_back(&st);
     });
-    g.initialise(
-        pending_stress_, particle_origin, reach, settings.contact_tolerance, bonding(),
-        [this](index e) { return snapshot_of(e); },
-        [this](index e, const particle_contact& c) { return shared_side(e, c); },
+    const auto run = [this](auto& gc, const auto& stresses, std::span<const index> origin,
+                            auto&& params_of, auto&& kinematics) {
+      gc.initialise(
+          stresses, origin, pending_reach_, settings.contact_tolerance, bonding(),
+          [this](index e) { return snapshot_of(e); },
+          [this](index e, const particle_contact& c) { return shared_side(e, c); }, params_of,
+          kinematics, [this](index e) { return record_of(e).strain_energy; },
+          [this](index e) {
+            return std::pair{blocks.tensile_strength(e), blocks.cohesion(e)};
+          },
+          [this](index e, double energy) { record_of(e).preload_energy += energy; });
+    };
+    sync.initialise_generated(
+        g, pending_stress_, particle_origin,
         [this](const particle_contact& c) -> const params& { return phase_.params_of(scene(), c); },
-        [this](const particle_contact& c) { return phase_.kinematics(scene(), c, 0.0); },
-        [this](index e) { return record_of(e).strain_energy; },
-        [this](index e) {
-          return std::pair{blocks.tensile_strength(e), blocks.cohesion(e)};
-        },
-        [this](index e, double energy) { record_of(e).preload_energy += energy; });
+        [this](const particle_contact& c) { return phase_.kinematics(scene(), c, 0.0); }, run);
     pending_stress_.clear();
+    pending_reach_.clear();
+    replaced_waiting_ = false;
   }
 
   /// Eq. 2: tol < min(d_min, L_min), the smallest particle diameter and the smallest altitude of
@@ -985,8 +1023,12 @@ class model {
     time += dt_;
     blocks.time = time;
     ++step_count;
-    if (settings.replacement && replace_failed_elements() > 0 && auto_step_)
-      estimate_time_step_with(sync);
+    if (!settings.replacement) return;
+    const index first = particles.size();
+    const std::size_t records = replacements.size();
+    if (replace_failed_elements() == 0) return;
+    sync.particles_added(*this, first, records);
+    if (auto_step_) estimate_time_step_with(sync);
   }
 
   /// A multi-rate step (docs/conventions.md "Multi-rate stepping"), the subcycling of mixed
@@ -1045,6 +1087,7 @@ class model {
       (call_node_substep(observers), ...);
     }
     last_substeps_ = substeps_;
+    sync.integrated(*this);
     finish_step(sync);
     if (retime_pending_ && auto_step_) estimate_time_step_with(sync);
     retime_pending_ = false;
@@ -1177,6 +1220,10 @@ class model {
   block_contact_set<D, contact_law_type, broad_phase_type> semi_springs_;
   std::vector<spawned_particle<D>> spawned_;
   std::vector<std::pair<index, voigt>> pending_stress_;
+  /// The reach of the replaced elements' sides, measured at the first detection after the
+  /// replacement (or by a decomposed model when it generates them, measure_pending_reach).
+  std::vector<typename generated_contacts<D, contact_law_type>::side_reach> pending_reach_;
+  bool replaced_waiting_ = false;  // a replacement generated particles since the last detection
 };
 
 }  // namespace bpcm
