@@ -15,3 +15,12 @@ foreach(source IN LISTS bench_sources)
 endforeach()
 # The model benchmark steps the scenes of the landslide examples.
 target_link_libraries(bpcm_bench_model PRIVATE bpcm_scenes)
+# The decomposed coupled model raced against itself on one rank (bench/mpi_model_race.sh).
+if(TARGET bpcm::mpi)
+  add_executable(bpcm_mpi_model_race mpi_model_race.cpp)
+  target_link_libraries(bpcm_mpi_model_race PRIVATE bpcm::mpi)
+  if(OpenMP_CXX_FOUND)
+    target_link_libraries(bpcm_mpi_model_race PRIVATE OpenMP::OpenMP_CXX)
+  endif()
+  target_compile_options(bpcm_mpi_model_race PRIVATE ${bpcm_warnings} -march=native)
+endif()

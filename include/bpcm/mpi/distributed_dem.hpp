@@ -39,9 +39,7 @@
 /// particles as it adds it (particle_phase::record_block_reactions), all ranks receive all
 /// records, and each adds them up again from zero in key order, the order of one rank's sum.
 
-#include <exception>
 #include <filesystem>
-#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -172,13 +170,7 @@ class distributed_dem : public decomposed<dem_host<D, Law, Damping, BroadPhase>>
   /// every rank with rank 0's `bpcm:` error, and the previous file at `path` is kept.
   void write_checkpoint(const std::filesystem::path& path) {
     const system whole = this->gather_system_on(0, false);
-    std::string problem;
-    if (this->comm_.rank() == 0) try {
-        bpcm::write_checkpoint(whole, path);
-      } catch (const std::exception& e) {
-        problem = e.what();
-      }
-    this->agree_on(problem, 0);
+    this->on_root([&] { bpcm::write_checkpoint(whole, path); });
   }
 
  private:
@@ -188,25 +180,8 @@ class distributed_dem : public decomposed<dem_host<D, Law, Damping, BroadPhase>>
   }
 
   static system read_whole(communicator comm, const std::filesystem::path& path, BroadPhase broad) {
-    byte_buffer message;  // one byte 1 and the file, or one byte 0 and the error
-    if (comm.rank() == 0) {
-      try {
-        const std::vector<unsigned char> file = detail::read_file_bytes(path);
-        message.put(static_cast<unsigned char>(1));
-        for (unsigned char c : file) message.put(c);
-      } catch (const std::exception& e) {
-        message.clear();
-        message.put(static_cast<unsigned char>(0));
-        for (const char* c = e.what(); *c; ++c) message.put(*c);
-      }
-    }
-    comm.broadcast(message, 0);
-    const auto ok = message.get<unsigned char>();
-    const std::span<const std::byte> rest(message.bytes().data() + 1, message.size() - 1);
-    if (!ok) base::rethrow(std::string(reinterpret_cast<const char*>(rest.data()), rest.size()));
     system whole(Damping{}, broad);
-    restore_checkpoint(whole, {reinterpret_cast<const unsigned char*>(rest.data()), rest.size()},
-                       path.string());
+    restore_checkpoint(whole, base::file_from_root(comm, path), path.string());
     return whole;
   }
 };
