@@ -3,6 +3,7 @@
 // parser (examples/common/cli.hpp, CLI11). Apart from landslide_common.hpp so that the tests,
 // which build the scenes, do not compile the parser.
 
+#include <cstdlib>
 #include <string>
 
 #if defined(_OPENMP)
@@ -51,6 +52,20 @@ inline void add_run_options(examples::command_line& c, options& o) {
   });
 }
 
+/// A landslide example runs on one rank, with threads (--threads). Started by mpirun on several
+/// ranks, each rank would run the whole scene and write the same files: refused before anything
+/// is built (the decomposed coupled model, mpi::distributed_model, is not wired into the
+/// landslide examples: docs/mpi.md).
+inline void require_one_rank(const std::string& program) {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
+    const char* size = std::getenv(name);
+    bpcm::require(size == nullptr || std::atol(size) <= 1, program, ": started as one of ", size,
+                  " MPI ranks (", name,
+                  "); it runs on one rank, with --threads N: under mpirun "
+                  "every rank would run the whole scene and write the same files (docs/mpi.md)");
+  }
+}
+
 /// Parses `[--scale small|paper] [--time S] [--out DIR] [--frames N] [--threads N]
 /// [--no-plots] [--node-substeps N] [--checkpoint-every S] [--restart FILE]`, if `with_dim`
 /// `[--dim 2|3]`, and if `with_clusters` `[--min-radius-ratio R]`; with --restart the scene
@@ -85,6 +100,7 @@ inline options parse(const std::string& program, int argc, char** argv, bool wit
     });
   o.restart.add_to(c);
   c.parse(argc, argv);
+  require_one_rank(program);
   if (o.restart.restarting()) adopt_checkpoint_scene(o, program);
 #if defined(_OPENMP)
   omp_set_num_threads(o.threads);

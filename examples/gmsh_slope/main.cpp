@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
       bpcm::require(settle >= 0.0, program, ": --settle must be >= 0, got ", v);
     });
     c.parse(argc, argv);
+    landslide::require_one_rank(program);
 #if defined(_OPENMP)
     omp_set_num_threads(o.threads);
 #endif

@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "fewer_ranks.hpp"
+
 using namespace bpcm;
 
 namespace {
@@ -250,65 +252,37 @@ TEST_CASE("ranks × threads: two OpenMP threads per rank give the one-rank, one-
   check_identical(many.gather_system().particles, one.particles);
 }
 
-TEST_CASE("a run gathered on P ranks continues on one rank and on P − 1 ranks bit for bit") {
+TEST_CASE(
+    "a run on P ranks continues on one rank and on P − 1 ranks, from memory and from a file") {
   mpi::communicator world;
   const long first = 700, then = 700;
   column_system straight = column();
   for (long s = 0; s < first + then; ++s) straight.step();
   mpi::distributed_dem<2, brittle_mohr_coulomb, no_damping, pocm> many(world, column());
   for (long s = 0; s < first; ++s) many.step();
-  column_system gathered = many.gather_system();
-  // On one rank: the gathered scene as a plain system.
-  column_system alone = gathered;
-  for (long s = 0; s < then; ++s) alone.step();
-  check_identical(alone.particles, straight.particles);
-  CHECK(alone.time == straight.time);
-  // On Q = max(1, P − 1) ranks: the others wait.
-  const int q = std::max(1, world.size() - 1);
-  MPI_Comm sub = MPI_COMM_NULL;
-  MPI_Comm_split(world.native(), world.rank() < q ? 0 : MPI_UNDEFINED, world.rank(), &sub);
-  if (sub != MPI_COMM_NULL) {
-    mpi::distributed_dem<2, brittle_mohr_coulomb, no_damping, pocm> fewer(mpi::communicator(sub),
-                                                                          gathered);
-    for (long s = 0; s < then; ++s) fewer.step();
-    const column_system end = fewer.gather_system();
-    check_identical(end.particles, straight.particles);
-    MPI_Comm_free(&sub);
-  }
-  MPI_Barrier(world.native());
-}
-
-TEST_CASE("a checkpoint file written on P ranks restarts on one rank and on P − 1 ranks") {
-  mpi::communicator world;
-  const long first = 700, then = 700;
-  column_system straight = column();
-  for (long s = 0; s < first + then; ++s) straight.step();
-  mpi::distributed_dem<2, brittle_mohr_coulomb, no_damping, pocm> many(world, column());
-  for (long s = 0; s < first; ++s) many.step();
+  const column_system gathered = many.gather_system();
   const std::filesystem::path file = std::filesystem::temp_directory_path() /
                                      ("bpcm_test_mpi_" + std::to_string(world.size()) + ".bpcm");
   many.write_checkpoint(file);
-  // One rank: the file read into a plain system (every rank of this test reads it).
-  column_system alone;
-  read_checkpoint(alone, file);
-  for (long s = 0; s < then; ++s) alone.step();
+  // One rank: the gathered scene as a plain system, and the file read into one (every rank of
+  // this test reads it).
+  column_system alone = gathered, read;
+  read_checkpoint(read, file);
+  for (long s = 0; s < then; ++s) alone.step(), read.step();
   check_identical(alone.particles, straight.particles);
-  CHECK(alone.block_nodes.f == straight.block_nodes.f);
-  // Q = max(1, P − 1) ranks: rank 0 reads the file for them; the others wait.
-  const int q = std::max(1, world.size() - 1);
-  MPI_Comm sub = MPI_COMM_NULL;
-  MPI_Comm_split(world.native(), world.rank() < q ? 0 : MPI_UNDEFINED, world.rank(), &sub);
-  if (sub != MPI_COMM_NULL) {
-    mpi::distributed_dem<2, brittle_mohr_coulomb, no_damping, pocm> fewer(mpi::communicator(sub),
-                                                                          file);
-    CHECK(fewer.time() == many.time());
-    for (long s = 0; s < then; ++s) fewer.step();
-    const column_system end = fewer.gather_system();
-    check_identical(end.particles, straight.particles);
-    CHECK(fewer.local().block_nodes.f == straight.block_nodes.f);
-    MPI_Comm_free(&sub);
-  }
-  MPI_Barrier(world.native());
+  check_identical(read.particles, straight.particles);
+  CHECK(alone.time == straight.time);
+  CHECK(read.block_nodes.f == straight.block_nodes.f);
+  // Q = max(1, P − 1) ranks, from the gathered scene and from the file (rank 0 reads it).
+  test::on_fewer_ranks(world, [&](const mpi::communicator& fewer) {
+    mpi::distributed_dem<2, brittle_mohr_coulomb, no_damping, pocm> from_memory(fewer, gathered),
+        from_file(fewer, file);
+    CHECK(from_file.time() == many.time());
+    for (long s = 0; s < then; ++s) from_memory.step(), from_file.step();
+    check_identical(from_memory.gather_system().particles, straight.particles);
+    check_identical(from_file.gather_system().particles, straight.particles);
+    CHECK(from_file.local().block_nodes.f == straight.block_nodes.f);
+  });
   if (world.rank() == 0) std::filesystem::remove(file);
   // A file rank 0 cannot read, or cannot write: every rank stops with rank 0's error.
   using decomposed = mpi::distributed_dem<2, brittle_mohr_coulomb, no_damping, pocm>;

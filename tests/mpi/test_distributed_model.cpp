@@ -8,6 +8,7 @@
 #include <doctest/doctest.h>
 
 #include "../model_config.hpp"
+#include "fewer_ranks.hpp"
 
 #include <algorithm>
 #include <bpcm/mesh/structured.hpp>
@@ -147,17 +148,12 @@ TEST_CASE("a coupled checkpoint written on P ranks continues on one rank and on 
   for (long s = 0; s < then; ++s) alone.step();
   CHECK(particles_differing(alone.particles, straight.particles) == 0);
   CHECK(alone.blocks.nodes.x == straight.blocks.nodes.x);
-  const int q = std::max(1, world.size() - 1);
-  MPI_Comm sub = MPI_COMM_NULL;
-  MPI_Comm_split(world.native(), world.rank() < q ? 0 : MPI_UNDEFINED, world.rank(), &sub);
-  if (sub != MPI_COMM_NULL) {
-    decomposed_model fewer(mpi::communicator(sub), file);
+  test::on_fewer_ranks(world, [&](const mpi::communicator& fewer_ranks) {
+    decomposed_model fewer(fewer_ranks, file);
     for (long s = 0; s < then; ++s) fewer.step();
     CHECK(particles_differing(fewer.gather_model().particles, straight.particles) == 0);
     CHECK(fewer.local().blocks.nodes.x == straight.blocks.nodes.x);
-    MPI_Comm_free(&sub);
-  }
-  MPI_Barrier(world.native());
+  });
   if (world.rank() == 0) std::filesystem::remove(file);
 }
 

@@ -32,6 +32,12 @@ if(BPCM_BUILD_TESTS)
   set_tests_properties(example_rsa_slope_rejects_missing_value PROPERTIES
     PASS_REGULAR_EXPRESSION "bpcm: rsa_slope: option --time needs a value"
     LABELS "example;no_sanitize")
+  # Under mpirun on two ranks (as OpenMPI tells its processes) it stops before building anything.
+  add_test(NAME example_rsa_slope_refuses_ranks COMMAND rsa_slope --time 0.01)
+  set_tests_properties(example_rsa_slope_refuses_ranks PROPERTIES
+    ENVIRONMENT "OMPI_COMM_WORLD_SIZE=2"
+    PASS_REGULAR_EXPRESSION "bpcm: rsa_slope: started as one of 2 MPI ranks \\(OMPI_COMM_WORLD_SIZE\\); it runs on one rank"
+    LABELS "example;no_sanitize")
   add_test(NAME example_rsa_slope_help COMMAND rsa_slope --help)
   set_tests_properties(example_rsa_slope_help PROPERTIES
     PASS_REGULAR_EXPRESSION "^usage: rsa_slope \\[--scale small\\|paper\\][^\n]*\nUsage: [^\n]*\n\nOptions:\n"
