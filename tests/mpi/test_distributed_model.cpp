@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <bpcm/mesh/structured.hpp>
 #include <bpcm/mpi.hpp>
+#include <bpcm/observe/energy_budget.hpp>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -191,4 +192,38 @@ TEST_CASE_TEMPLATE("a weak block breaking on the discs: replacement on every ran
           ", preload energy ", preload, " J");
   CHECK(one.replacements.size() > 3);
   CHECK(preload > 0.0);
+}
+
+TEST_CASE("the energy budget of a decomposed breaking block, observed on rank 0, is one rank's") {
+  using breaking_model = model<test::model_config<2, mohr_coulomb_softening, single_particle>>;
+  using decomposed_breaking =
+      mpi::distributed_model<test::model_config<2, mohr_coulomb_softening, single_particle>>;
+  mpi::communicator world;
+  breaking_model one = thrown_block<breaking_model>(test::softening_rock(5e7, 2e4));
+  decomposed_breaking many(world, thrown_block<breaking_model>(test::softening_rock(5e7, 2e4)));
+  energy_budget<2> alone, ranks;
+  one.use_stable_time_step();  // as the decomposed model does on the whole model
+  const double t_end = 700 * one.time_step();
+  one.run_until(t_end, alone);
+  many.run_until(t_end, ranks);
+  if (world.rank() == 0) {
+    const energy_row &a = alone.current(), &b = ranks.current();
+    CHECK(b.step == a.step);
+    CHECK(b.kinetic_translation == a.kinetic_translation);
+    CHECK(b.kinetic_rotation == a.kinetic_rotation);
+    CHECK(b.strain == a.strain);
+    CHECK(b.potential == a.potential);
+    CHECK(b.work_contacts == a.work_contacts);
+    CHECK(b.work_internal == a.work_internal);
+    CHECK(b.replacement == a.replacement);
+    CHECK(b.preload == a.preload);
+    CHECK(b.residual == a.residual);
+    // The budget has something to say: energy released by replacement, stored by the preloads,
+    // and it closes for plastic blocks (residual + block dissipation) to 1e-3 of its scale.
+    MESSAGE("replacement ", a.replacement, " J, preload ", a.preload, " J, residual ", a.residual,
+            " J, block dissipation ", a.block_dissipation, " J, scale ", alone.scale(), " J");
+    CHECK(one.replacements.size() > 3);
+    CHECK(a.preload > 0.0);
+    CHECK(std::abs(a.residual + a.block_dissipation) <= 1e-3 * alone.scale());
+  }
 }

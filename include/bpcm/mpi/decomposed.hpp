@@ -37,6 +37,7 @@
 #include <filesystem>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -174,7 +175,7 @@ class decomposed {
   /// contact states and clock: it continues on one rank, or is decomposed again on any number
   /// of ranks, with the results of the uninterrupted run (a restart across rank counts;
   /// docs/mpi.md for periodic scenes).
-  system gather_system() { return gather_system_on(0, true); }
+  system gather_system() { return *gather_system_on(0, true); }
 
   /// Adds to `nodes` the particle–block reactions of every rank, in the one-rank order: `mine`
   /// are this rank's records (particle_phase::block_reactions, local particle numbers), of
@@ -303,9 +304,9 @@ class decomposed {
     return ghost;
   }
 
-  /// The whole scene on `root` (and on every rank when `everywhere`; the rank's own system
-  /// elsewhere otherwise).
-  system gather_system_on(int root, bool everywhere) {
+  /// The whole scene on `root`, and on every rank when `everywhere` (nothing elsewhere
+  /// otherwise).
+  std::optional<system> gather_system_on(int root, bool everywhere) {
     byte_buffer mine = owned_particles();
     put_owned_states(mine);
     std::vector<byte_buffer> all = comm_.gather(mine, root);
@@ -327,7 +328,7 @@ class decomposed {
     if (everywhere)
       comm_.broadcast(whole, root);
     else if (comm_.rank() != root)
-      return local_;
+      return std::nullopt;
     system out = local_;
     particle_store<D> store;
     std::vector<extra> extras;
@@ -364,6 +365,8 @@ class decomposed {
     vec<D> x, v;
     rotation<D> q;
     angular<D> w;
+    vec<D> f;  ///< the force and torque of the last step (what an energy budget reads)
+    angular<D> torque;
     double r, m, inertia;
     int material;
     std::uint8_t fixed;
@@ -376,6 +379,8 @@ class decomposed {
                   ps.v[i],
                   ps.q[i],
                   ps.w[i],
+                  ps.f[i],
+                  ps.torque[i],
                   ps.r[i],
                   ps.m[i],
                   ps.inertia[i],
@@ -392,8 +397,8 @@ class decomposed {
     ps.r.push_back(r.r);
     ps.m.push_back(r.m);
     ps.inertia.push_back(r.inertia);
-    ps.f.push_back(vec<D>::Zero());
-    ps.torque.push_back(dimension<D>::zero_angular());
+    ps.f.push_back(r.f);
+    ps.torque.push_back(r.torque);
     ps.material.push_back(r.material);
     ps.fixed.push_back(r.fixed);
   }

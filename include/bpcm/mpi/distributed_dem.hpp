@@ -40,6 +40,7 @@
 /// records, and each adds them up again from zero in key order, the order of one rank's sum.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -169,8 +170,8 @@ class distributed_dem : public decomposed<dem_host<D, Law, Damping, BroadPhase>>
   /// read_checkpoint reads it into a one-rank system. Collective; a failure to write stops
   /// every rank with rank 0's `bpcm:` error, and the previous file at `path` is kept.
   void write_checkpoint(const std::filesystem::path& path) {
-    const system whole = this->gather_system_on(0, false);
-    this->on_root([&] { bpcm::write_checkpoint(whole, path); });
+    const std::optional<system> whole = this->gather_system_on(0, false);
+    this->on_root([&] { bpcm::write_checkpoint(*whole, path); });
   }
 
  private:

@@ -35,6 +35,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -185,17 +186,28 @@ class distributed_model : public decomposed<model_host<Config>> {
 
   void step() { step_with(this->local_.blocks.damping); }
 
-  /// One step with another damping policy (model::step_with).
-  template <damping_policy Damp>
-  void step_with(const Damp& damp) {
+  /// One step with another damping policy (model::step_with). Then every observer is called on
+  /// rank 0 as obs(model) with the whole model gathered in the one-rank order, so that an
+  /// energy budget or a monitor sees what it sees on one rank, bit for bit, at the cost of a
+  /// gather of every particle per step (for checks and small runs, not for a cluster). An
+  /// observer with node_substep(model) is also called after every node substep, on every rank
+  /// with the rank's model, whose nodes are every rank's.
+  template <damping_policy Damp, class... Observers>
+  void step_with(const Damp& damp, Observers&... observers) {
     this->redistribute_if_due();
     rank_sync sync{this};
-    this->local_.step_synced(damp, sync);
+    this->local_.step_synced(damp, sync, observers...);
+    if constexpr (sizeof...(Observers) > 0) {
+      const std::optional<system> whole = this->gather_system_on(0, false);
+      if (whole) (observers(*whole), ...);
+    }
   }
 
-  /// Steps until `t_end` (model::run_until).
-  void run_until(double t_end) {
-    while (this->local_.time < t_end - 0.5 * this->local_.time_step()) step();
+  /// Steps until `t_end` (model::run_until), with the observers of step_with.
+  template <class... Observers>
+  void run_until(double t_end, Observers&&... observers) {
+    while (this->local_.time < t_end - 0.5 * this->local_.time_step())
+      step_with(this->local_.blocks.damping, observers...);
   }
 
   /// model::settle: `duration` seconds with local damping α, then everything at rest.
@@ -237,8 +249,8 @@ class distributed_model : public decomposed<model_host<Config>> {
   /// would write. Collective; a failure to write stops every rank with rank 0's `bpcm:` error,
   /// and the previous file at `path` is kept.
   void write_checkpoint(const std::filesystem::path& path) {
-    const system whole = this->gather_system_on(0, false);
-    this->on_root([&] { bpcm::write_checkpoint(whole, path); });
+    const std::optional<system> whole = this->gather_system_on(0, false);
+    this->on_root([&] { bpcm::write_checkpoint(*whole, path); });
   }
 
  private:
