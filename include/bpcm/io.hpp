@@ -1,7 +1,8 @@
 #pragma once
 /// \file
 /// Module header: input and output formats (Gmsh meshes, VTK files, CSV tables, LAMMPS data,
-/// the checkpoint files of a model and of a DEM system). The observers that write them during a run are in observe/.
+/// the checkpoint files of a model and of a DEM system). The observers that write them during a run
+/// are in observe/.
 
 #include "bpcm/io/checkpoint.hpp"
 #include "bpcm/io/csv.hpp"
