@@ -221,15 +221,24 @@ class communicator {
 
   /// The buffers of all ranks, one after another in rank order, on every rank.
   byte_buffer all_gather(const byte_buffer& mine) {
+    byte_buffer all;
+    all_gather(mine, all);
+    return all;
+  }
+  /// all_gather into `all`, whose capacity is kept (an exchange of every step).
+  void all_gather(const byte_buffer& mine, byte_buffer& all) {
     const int n = count(mine.size());
-    std::vector<int> sizes(static_cast<std::size_t>(size_)), at(static_cast<std::size_t>(size_));
+    std::vector<int>& sizes = gather_sizes_;
+    std::vector<int>& at = gather_at_;
+    sizes.resize(static_cast<std::size_t>(size_));
+    at.resize(static_cast<std::size_t>(size_));
     MPI_Allgather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, comm_);
     std::size_t total = 0;
     for (int r = 0; r < size_; ++r) {
       at[static_cast<std::size_t>(r)] = count(total);
       total += static_cast<std::size_t>(sizes[static_cast<std::size_t>(r)]);
     }
-    byte_buffer all;
+    all.clear();
     all.bytes().resize(total);
     count(total);
     if (total > 0)
@@ -239,7 +248,6 @@ class communicator {
       sent_.messages += size_ - 1;
       sent_.bytes += static_cast<long long>(n) * (size_ - 1);
     }
-    return all;
   }
 
   /// The bytes of `root` on every rank.
@@ -267,6 +275,7 @@ class communicator {
   static constexpr int tag_ = 7100;
   traffic sent_;
   std::vector<MPI_Request> requests_;
+  std::vector<int> gather_sizes_, gather_at_;  // all_gather's, kept
 };
 
 }  // namespace bpcm::mpi

@@ -182,18 +182,26 @@ class decomposed {
   /// which those of its own particles are sent to all ranks; each rank sorts all of them by
   /// global key (particle, cell) and adds them with the operations one rank performs.
   void add_block_reactions(node_store<D>& nodes, const std::vector<block_reaction<D>>& mine) {
-    byte_buffer out;
-    for (block_reaction<D> r : mine) {
+    gather_owned(mine, reactions_, [](const auto& x, const auto& y) { return x.key < y.key; });
+    for (const block_reaction<D>& r : reactions_) r.add_to(nodes);
+  }
+
+  /// Every rank's records of the contacts of its own particles, on every rank, in the one-rank
+  /// order `before`: `mine` holds this rank's records of particle–block contacts (local particle
+  /// numbers in key.a), `all` receives them all with global ids. The buffers keep their capacity
+  /// (an exchange of every step).
+  template <class Record, class Before>
+  void gather_owned(const std::vector<Record>& mine, std::vector<Record>& all, Before before) {
+    records_out_.clear();
+    for (Record r : mine) {
       if (!owns(r.key.a)) continue;
       r.key.a = ids_[static_cast<std::size_t>(r.key.a)];
-      out.put(r);
+      records_out_.put(r);
     }
-    byte_buffer all = comm_.all_gather(out);
-    reactions_.clear();
-    while (!all.done()) reactions_.push_back(all.get<block_reaction<D>>());
-    std::sort(reactions_.begin(), reactions_.end(),
-              [](const auto& x, const auto& y) { return x.key < y.key; });
-    for (const block_reaction<D>& r : reactions_) r.add_to(nodes);
+    comm_.all_gather(records_out_, records_in_);
+    all.clear();
+    while (!records_in_.done()) all.push_back(records_in_.template get<Record>());
+    std::sort(all.begin(), all.end(), before);
   }
 
  protected:
@@ -743,6 +751,7 @@ class decomposed {
   std::vector<int> neighbours_;
   std::vector<byte_buffer> ghost_out_, ghost_in_;  // the ghost update's, by neighbour
   std::vector<block_reaction<D>> reactions_;       // all ranks', in key order
+  byte_buffer records_out_, records_in_;           // gather_owned's
   rcb_partition<D> rcb_;
   long long global_count_ = 0;
   long long decompositions_ = 0, redistributions_ = 0;

@@ -29,7 +29,8 @@
 /// The kinetic energy and the gathered model are formed in the one-rank order on rank 0.
 ///
 /// Not decomposed: the blocks' own work (every rank computes every element and block–block
-/// contact), a scene built in parts, the energy budget and the run's output (docs/mpi.md).
+/// contact), a scene built in parts, the sums of an energy budget (observers see the whole
+/// model, gathered on rank 0) and the run's frames (docs/mpi.md).
 
 #include <algorithm>
 #include <cmath>
@@ -264,16 +265,8 @@ class distributed_model : public decomposed<model_host<Config>> {
 
     /// The rates of every rank's particle–block springs on the nodes, added in key order.
     void node_springs(stable_step_bound& on_nodes, const std::vector<node_spring_rate>& mine) {
-      byte_buffer out;
-      for (node_spring_rate r : mine) {
-        if (!d->owns(r.key.a)) continue;
-        r.key.a = d->ids()[static_cast<std::size_t>(r.key.a)];
-        out.put(r);
-      }
-      byte_buffer all = d->comm_.all_gather(out);
       std::vector<node_spring_rate> rates;
-      while (!all.done()) rates.push_back(all.get<node_spring_rate>());
-      std::sort(rates.begin(), rates.end(), [](const auto& x, const auto& y) {
+      d->gather_owned(mine, rates, [](const auto& x, const auto& y) {
         return x.key < y.key || (x.key == y.key && x.j < y.j);
       });
       for (const node_spring_rate& r : rates)
