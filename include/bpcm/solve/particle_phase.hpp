@@ -296,37 +296,43 @@ class particle_phase {
     const particle_store<D>& ps = s.particles;
     const double lever = lock_rotation ? 0.0 : 1.0 / dimension<D>::inertia_factor;
     const double inf = std::numeric_limits<double>::infinity();
-    for (const auto& c : contacts()) {
-      const contact_stiffness k =
-          Law::template stiffness<D>(params_of(s, c), kinematics(s, c, 0.0));
-      if (c.key.kind == contact_kind::particle_block) {
-        if (!ps.fixed[c.key.a]) {
-          bound.add(step_class::particle_block_contacts, c.key.a, ps.m[c.key.a], inf, k.normal);
-          bound.add(step_class::particle_block_contacts, c.key.a, ps.m[c.key.a], inf, k.tangential,
-                    lever);
-        }
-        if (nodes)
-          for (int j = 0; j < c.node_count; ++j) {
-            const index n = c.nodes[j];
-            if (!(s.nodes.m[n] > 0.0 && !s.nodes.fully_fixed(n))) continue;
-            const double rate = 2.0 * c.weights[j] * (k.normal + k.tangential) / s.nodes.m[n];
-            if (defer_node_terms)
-              node_springs_.push_back({c.key, j, n, rate});
-            else
-              nodes->add_rate(step_class::particle_block_contacts, static_cast<std::size_t>(n),
-                              rate);
+    // The pair contacts first, then the particle–block ones: in key order a particle's pair and
+    // block contacts interleave by the partner's index, a particle number or a cell number, so
+    // the order of a particle's sum would depend on how the particles are numbered (a rank's
+    // part of a decomposed scene numbers them apart from one rank, mpi/distributed_model.hpp).
+    for (const bool block_pass : {false, true})
+      for (const auto& c : contacts()) {
+        if ((c.key.kind == contact_kind::particle_block) != block_pass) continue;
+        const contact_stiffness k =
+            Law::template stiffness<D>(params_of(s, c), kinematics(s, c, 0.0));
+        if (c.key.kind == contact_kind::particle_block) {
+          if (!ps.fixed[c.key.a]) {
+            bound.add(step_class::particle_block_contacts, c.key.a, ps.m[c.key.a], inf, k.normal);
+            bound.add(step_class::particle_block_contacts, c.key.a, ps.m[c.key.a], inf,
+                      k.tangential, lever);
           }
-      } else {
-        const index a = c.key.a, b = c.key.b;
-        const double ma = ps.fixed[a] ? inf : ps.m[a];
-        const double mb = ps.fixed[b] ? inf : ps.m[b];
-        for (auto [i, mj] : {std::pair{a, mb}, std::pair{b, ma}}) {
-          if (ps.fixed[i]) continue;
-          bound.add(step_class::particle_contacts, i, ps.m[i], mj, k.normal);
-          bound.add(step_class::particle_contacts, i, ps.m[i], mj, k.tangential, lever);
+          if (nodes)
+            for (int j = 0; j < c.node_count; ++j) {
+              const index n = c.nodes[j];
+              if (!(s.nodes.m[n] > 0.0 && !s.nodes.fully_fixed(n))) continue;
+              const double rate = 2.0 * c.weights[j] * (k.normal + k.tangential) / s.nodes.m[n];
+              if (defer_node_terms)
+                node_springs_.push_back({c.key, j, n, rate});
+              else
+                nodes->add_rate(step_class::particle_block_contacts, static_cast<std::size_t>(n),
+                                rate);
+            }
+        } else {
+          const index a = c.key.a, b = c.key.b;
+          const double ma = ps.fixed[a] ? inf : ps.m[a];
+          const double mb = ps.fixed[b] ? inf : ps.m[b];
+          for (auto [i, mj] : {std::pair{a, mb}, std::pair{b, ma}}) {
+            if (ps.fixed[i]) continue;
+            bound.add(step_class::particle_contacts, i, ps.m[i], mj, k.normal);
+            bound.add(step_class::particle_contacts, i, ps.m[i], mj, k.tangential, lever);
+          }
         }
       }
-    }
     // Contacts that may form: with a block of a material paired with the particle's, and with
     // an equal particle of a paired material when there is another particle.
     const int materials = table_.materials();
