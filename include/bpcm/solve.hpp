@@ -5,4 +5,5 @@
 
 #include "bpcm/solve/dem_system.hpp"
 #include "bpcm/solve/model.hpp"
+#include "bpcm/solve/observer.hpp"
 #include "bpcm/solve/particle_integrator.hpp"

@@ -50,6 +50,7 @@
 #include "bpcm/mpi/communicator.hpp"
 #include "bpcm/mpi/decomposed.hpp"
 #include "bpcm/solve/model.hpp"
+#include "bpcm/solve/observer.hpp"
 
 namespace bpcm::mpi {
 
@@ -187,21 +188,23 @@ class distributed_model : public decomposed<model_host<Config>> {
 
   void step() { step_with(this->local_.blocks.damping); }
 
-  /// One step with another damping policy (model::step_with). Then every observer is called on
-  /// rank 0 as obs(model) with the whole model gathered in the one-rank order, so that an
-  /// energy budget or a monitor sees what it sees on one rank, bit for bit, at the cost of a
-  /// gather of every particle per step (for checks and small runs, not for a cluster). An
-  /// observer with node_substep(model) is also called after every node substep, on every rank
-  /// with the rank's model, whose nodes are every rank's.
+  /// One step with another damping policy (model::step_with), then the observers: rank 0 asks
+  /// its observers whether one of them reads the model after this step (observer_due,
+  /// solve/observer.hpp) and, if one does, the whole model is gathered on rank 0 in the one-rank
+  /// order and every observer there is called as obs(model). An energy budget or a monitor
+  /// thus sees what it sees on one rank, bit for bit; an observer without `due` costs a gather
+  /// of every particle per step, one sampled at intervals (observe/every.hpp) a gather per
+  /// sample. Only rank 0's observers are read: the other ranks may pass the same ones or none
+  /// (they must not write the same files), but every rank calls step_with together. The model
+  /// the observers see is the same object from call to call (an observer may keep a reference
+  /// to it until the next gathered step). An observer with node_substep(model) is also called
+  /// after every node substep, on its rank with the rank's model, whose nodes are every rank's.
   template <damping_policy Damp, class... Observers>
   void step_with(const Damp& damp, Observers&... observers) {
     this->redistribute_if_due();
     rank_sync sync{this};
     this->local_.step_synced(damp, sync, observers...);
-    if constexpr (sizeof...(Observers) > 0) {
-      const std::optional<system> whole = this->gather_system_on(0, false);
-      if (whole) (observers(*whole), ...);
-    }
+    observe(observers...);
   }
 
   /// Steps until `t_end` (model::run_until), with the observers of step_with.
@@ -255,6 +258,26 @@ class distributed_model : public decomposed<model_host<Config>> {
   }
 
  private:
+  /// The observers' part of step_with: rank 0 decides for every rank whether to gather.
+  template <class... Observers>
+  void observe(Observers&... observers) {
+    const bool root = this->comm_.rank() == 0;
+    std::uint8_t due = 0;
+    if (root) due = (observer_due(observers, this->local_) || ... || false) ? 1 : 0;
+    this->comm_.broadcast(due, 0);
+    if (!due) return;
+    std::optional<system> whole = this->gather_system_on(0, false);
+    if (!root) return;
+    if (observed_)
+      *observed_ = std::move(*whole);
+    else
+      observed_.emplace(std::move(*whole));
+    (observers(*observed_), ...);
+  }
+
+  /// The whole model the observers read on rank 0, one object for the run (observe).
+  std::optional<system> observed_;
+
   /// Where the model's step meets the other ranks (see the file comment).
   struct rank_sync {
     distributed_model* d;

@@ -44,8 +44,7 @@ struct checkpoint_every {
   template <class Config, class Fill>
   void operator()(const model<Config>& m, Fill&& fill) {
     if (next_ < 0.0) next_ = (std::floor(m.time / interval + 1e-9) + 1.0) * interval;
-    // Due when the clock is within half a step of the mark (the clock is a sum of steps).
-    if (m.time < next_ - 0.5 * m.time_step()) return;
+    if (!due(m)) return;
     while (next_ <= m.time + 0.5 * m.time_step()) next_ += interval;
     std::filesystem::path path =
         folder / (keep_all ? stem + "_" + std::to_string(m.step_count) + ".bpcm" : stem + ".bpcm");
@@ -53,6 +52,13 @@ struct checkpoint_every {
     fill(extras);
     write_checkpoint(m, path, &extras);
     written.push_back(path);
+  }
+  /// Whether a checkpoint is due after this step (solve/observer.hpp): when the clock is within
+  /// half a step of the mark (the clock is a sum of steps); the first call, which places the
+  /// first mark after the clock it finds, always.
+  template <class Config>
+  bool due(const model<Config>& m) const {
+    return next_ < 0.0 || m.time >= next_ - 0.5 * m.time_step();
   }
 
  private:

@@ -27,11 +27,16 @@ class sampled {
   }
   template <class Model>
   void operator()(Model& m) {
-    // Half a step of slack so that a sample time hit to round-off is not missed.
-    const double reached = m.time + 0.5 * m.time_step();
-    if (reached < next_) return;
+    if (!due(m)) return;
     f_(m);
+    const double reached = m.time + 0.5 * m.time_step();
     while (next_ <= reached) next_ += interval_;
+  }
+  /// Whether this step reaches the next sample time (solve/observer.hpp): half a step of slack so
+  /// that a sample time hit to round-off is not missed.
+  template <class Model>
+  bool due(const Model& m) const {
+    return m.time + 0.5 * m.time_step() >= next_;
   }
 
  private:

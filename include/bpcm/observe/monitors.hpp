@@ -48,6 +48,15 @@ class bond_tracker {
     }
     refresh_ = [this, &m] { update(m); };
   }
+  /// Whether the next call reads every contact state (solve/observer.hpp): the first call and
+  /// the two after a replacement. Between them a call only remembers the model, to be read when
+  /// a count is asked for, so a decomposed run that skips those calls must call this observer,
+  /// with the model it then gathers, before anything reads a count (the global monitor after it
+  /// in the same run_until does).
+  template <class Model>
+  bool due(const Model& m) const {
+    return full_updates_ > 0 || m.replacements.size() != replacements_;
+  }
   /// Reads every contact state of `m` now.
   template <class Model>
   void update(const Model& m) {
