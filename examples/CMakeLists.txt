@@ -7,9 +7,9 @@ link_libraries(bpcm_scenes CLI11::CLI11)
 
 # One example program, `name`, from the main.cpp of the calling folder: the library and the
 # warnings; SCRIPTS passes the scripts folder (BPCM_SCRIPTS_DIR, for the PNG plots), OPENMP links
-# OpenMP when it was found (--threads).
+# OpenMP when it was found (--threads), MPI links bpcm::mpi when it was found (mpirun -np P).
 function(bpcm_example name)
-  cmake_parse_arguments(arg "SCRIPTS;OPENMP" "" "" ${ARGN})
+  cmake_parse_arguments(arg "SCRIPTS;OPENMP;MPI" "" "" ${ARGN})
   add_executable(${name} main.cpp)
   target_link_libraries(${name} PRIVATE bpcm::bpcm)
   target_compile_options(${name} PRIVATE ${bpcm_warnings})
@@ -18,6 +18,9 @@ function(bpcm_example name)
   endif()
   if(arg_OPENMP AND OpenMP_CXX_FOUND)
     target_link_libraries(${name} PRIVATE OpenMP::OpenMP_CXX)
+  endif()
+  if(arg_MPI AND TARGET bpcm::mpi)
+    target_link_libraries(${name} PRIVATE bpcm::mpi)  # mpirun -np P: one decomposed run
   endif()
 endfunction()
 

@@ -3,6 +3,7 @@
 // parser (examples/common/cli.hpp, CLI11). Apart from landslide_common.hpp so that the tests,
 // which build the scenes, do not compile the parser.
 
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
@@ -11,6 +12,9 @@
 #endif
 
 #include "bpcm/io/checkpoint.hpp"
+#if defined(BPCM_HAS_MPI)
+#include "bpcm/mpi/communicator.hpp"
+#endif
 #include "cli.hpp"
 #include "scenes/landslide_common.hpp"
 
@@ -52,18 +56,54 @@ inline void add_run_options(examples::command_line& c, options& o) {
   });
 }
 
-/// A landslide example runs on one rank, with threads (--threads). Started by mpirun on several
-/// ranks, each rank would run the whole scene and write the same files: refused before anything
-/// is built (the decomposed coupled model, mpi::distributed_model, is not wired into the
-/// landslide examples: docs/mpi.md).
-inline void require_one_rank(const std::string& program) {
+/// The MPI ranks of a landslide run, for the life of main(). Built with bpcm::mpi, MPI is
+/// started; under mpirun on several ranks every rank builds, restores and settles the same
+/// scene, landslide::run steps it decomposed (mpi::distributed_model), and the standard output
+/// of every rank but 0 is closed, so that rank 0 prints for the run (errors still reach the
+/// standard error of the rank that has them).
+class ranks {
+ public:
+  ranks(int& argc, char**& argv)
+#if defined(BPCM_HAS_MPI)
+      : mpi_(argc, argv) {
+    if (bpcm::mpi::communicator{}.rank() != 0 && std::freopen("/dev/null", "w", stdout) == nullptr)
+      std::fclose(stdout);
+  }
+#else
+  {
+    (void)argc, (void)argv;
+  }
+#endif
+  /// The program's exit status `rc`; an error on some ranks only stops them all, which would
+  /// otherwise wait for it in a collective call.
+  int finish(int rc) {
+#if defined(BPCM_HAS_MPI)
+    std::fflush(stdout);
+    if (rc != 0 && bpcm::mpi::communicator{}.size() > 1) MPI_Abort(MPI_COMM_WORLD, rc);
+#endif
+    return rc;
+  }
+
+ private:
+#if defined(BPCM_HAS_MPI)
+  bpcm::mpi::environment mpi_;
+#endif
+};
+
+/// Built without bpcm::mpi, a landslide example runs on one rank, with threads (--threads):
+/// started by mpirun on several ranks, each rank would run the whole scene and write the same
+/// files, so it is refused before anything is built. Built with it, several ranks make one
+/// decomposed run (class ranks) and there is nothing to check.
+inline void check_ranks([[maybe_unused]] const std::string& program) {
+#if !defined(BPCM_HAS_MPI)
   for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
     const char* size = std::getenv(name);
     bpcm::require(size == nullptr || std::atol(size) <= 1, program, ": started as one of ", size,
                   " MPI ranks (", name,
-                  "); it runs on one rank, with --threads N: under mpirun "
+                  "); built without MPI it runs on one rank, with --threads N: under mpirun "
                   "every rank would run the whole scene and write the same files (docs/mpi.md)");
   }
+#endif
 }
 
 /// Parses `[--scale small|paper] [--time S] [--out DIR] [--frames N] [--threads N]
@@ -100,7 +140,7 @@ inline options parse(const std::string& program, int argc, char** argv, bool wit
     });
   o.restart.add_to(c);
   c.parse(argc, argv);
-  require_one_rank(program);
+  check_ranks(program);
   if (o.restart.restarting()) adopt_checkpoint_scene(o, program);
 #if defined(_OPENMP)
   omp_set_num_threads(o.threads);

@@ -86,6 +86,11 @@ class checkpoint_observer {
     if (r.checkpoint_every > 0.0)
       every_.emplace(r.checkpoint_every, folder, program + "_checkpoint", true);
   }
+  /// Whether a checkpoint is due after this step (bpcm/solve/observer.hpp).
+  template <class Model>
+  bool due(const Model& m) const {
+    return every_ && every_->due(m);
+  }
   template <class Model>
   void operator()(const Model& m) {
     if (!every_) return;

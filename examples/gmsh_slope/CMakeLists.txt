@@ -1,4 +1,4 @@
-bpcm_example(gmsh_slope SCRIPTS OPENMP)
+bpcm_example(gmsh_slope SCRIPTS OPENMP MPI)
 
 # --help exits 0 with the synopsis; a bad option exits 2 naming it.
 if(BPCM_BUILD_TESTS)

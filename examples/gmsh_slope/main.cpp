@@ -32,7 +32,8 @@
 #endif
 
 int main(int argc, char** argv) {
-  return examples::guarded_main([&] {
+  landslide::ranks ranks(argc, argv);
+  return ranks.finish(examples::guarded_main([&] {
     namespace fs = std::filesystem;
     const std::string program = "gmsh_slope";
     landslide::options o;
@@ -67,7 +68,7 @@ int main(int argc, char** argv) {
       bpcm::require(settle >= 0.0, program, ": --settle must be >= 0, got ", v);
     });
     c.parse(argc, argv);
-    landslide::require_one_rank(program);
+    landslide::check_ranks(program);
 #if defined(_OPENMP)
     omp_set_num_threads(o.threads);
 #endif
@@ -112,5 +113,5 @@ int main(int argc, char** argv) {
                 centre0[1] - centre1[1]);
     landslide::print_last_line(m, s.first_free_node, static_cast<long long>(s.rock_bodies.size()));
     return 0;
-  });
+  }));
 }

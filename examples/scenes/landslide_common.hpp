@@ -1,8 +1,10 @@
 #pragma once
-// What the two landslide examples (rsa_slope, bedding_slope) share: their options (parsed by
-// landslide_cli.hpp), meshes of mapped quadrilaterals / hexahedra, and the run loop with frames,
-// monitors, progress, checkpoints and restart (examples/common/restart.hpp) and the closing line
-// `max_displacement=<m> particles=<n> blocks=<n> time=<s>`.
+// What the landslide examples (rsa_slope, bedding_slope, gmsh_slope) share: their options (parsed
+// by landslide_cli.hpp), meshes of mapped quadrilaterals / hexahedra, and the run loop with
+// frames, monitors, progress, checkpoints and restart (examples/common/restart.hpp) and the
+// closing line `max_displacement=<m> particles=<n> blocks=<n> time=<s>`. Started by mpirun on
+// several ranks (built with bpcm::mpi), the run loop steps the model decomposed among them
+// (mpi/distributed_model.hpp), with the results, frames and monitors of one rank.
 
 #include <algorithm>
 #include <array>
@@ -20,6 +22,7 @@
 #include "bpcm/block.hpp"
 #include "bpcm/core/error.hpp"
 #include "bpcm/core/mesh.hpp"
+#include "bpcm/core/parallel.hpp"
 #include "bpcm/io/checkpoint.hpp"
 #include "bpcm/law.hpp"
 #include "bpcm/mesh/structured.hpp"
@@ -28,6 +31,9 @@
 #include "bpcm/observe/monitors.hpp"
 #include "bpcm/observe/progress.hpp"
 #include "bpcm/solve/model.hpp"
+#if defined(BPCM_HAS_MPI)
+#include "bpcm/mpi/distributed_model.hpp"
+#endif
 // Relative: the tests include this header too, without the examples' include path. The
 // command line (CLI11) is in landslide_cli.hpp, for the two programs alone.
 #include "../common/restart.hpp"
@@ -155,12 +161,6 @@ struct monitor_point {
   bool particle = false;
 };
 
-/// Runs `m` to `t_end` writing `frames` frames (plus one at the start), the monitors
-/// `points.csv` (monitor points) and `globals.csv` every `monitor_interval`, a progress line,
-/// checkpoints (--checkpoint-every) and (if `plots`) the PNGs through scripts/plot_frames.py.
-/// With `resumed` (the extras of the checkpoint `m` was restored from) the frame series, the
-/// monitors and the bond count continue those of the run that wrote it. Returns the mass
-/// before and after.
 /// An observer that prints the time-step report (model::last_step_report) when the multi-rate
 /// split changes, or when another class of entity comes to set the step and the step moved by
 /// more than a tenth since the report last printed (a step that only changes hands between
@@ -170,6 +170,11 @@ struct step_class_watch {
   int last_substeps = 1;
   double last_step = 0.0;
   long long seen = -1;
+  /// After a new estimate of the step (solve/observer.hpp).
+  template <class Model>
+  bool due(const Model& m) const {
+    return m.step_estimates() != seen;
+  }
   template <class Model>
   void operator()(const Model& m) {
     if (m.step_estimates() == seen) return;
@@ -184,20 +189,30 @@ struct step_class_watch {
   }
 };
 
-template <class Model>
-std::pair<double, double> run(Model& m, const std::string& name, const options& o, double t_end,
-                              double monitor_interval, const std::vector<monitor_point>& points,
-                              const std::optional<bpcm::checkpoint_extras>& resumed) {
-  // The multi-rate split (docs/conventions.md "Multi-rate stepping"): chosen here, after the
-  // settling, and kept by a checkpoint with the other settings.
-  if (resumed) {
-    bpcm::require(!o.node_substeps_given || m.settings.node_substeps == o.node_substeps, name,
-                  ": --restart continues --node-substeps ", m.settings.node_substeps, ", not ",
-                  o.node_substeps, " (leave it out, or start a new run)");
-  } else {
-    m.settings.node_substeps = o.node_substeps;
-    m.use_stable_time_step();
+/// The progress line as an observer: redrawn (and, in a decomposed run, the model gathered for
+/// it) only when the bar would redraw (solve/observer.hpp).
+struct progress_line {
+  bpcm::progress& bar;
+  double end;
+  template <class Model>
+  void operator()(const Model& s) {
+    report(bar, s.time, end, s.step_count, static_cast<long long>(s.particles.size()));
   }
+  template <class Model>
+  bool due(const Model&) const {
+    return bar.due();
+  }
+};
+
+/// The run of `m`, with its observers, by `step_to(t_end, observers...)`: m.run_until on one
+/// rank; a decomposed run that leaves the whole model in `m` afterwards (run() below). `ranks`
+/// is what the throughput line reports.
+template <class Model, class StepTo>
+std::pair<double, double> observed_run(Model& m, StepTo&& step_to, int ranks,
+                                       const std::string& name, const options& o, double t_end,
+                                       double monitor_interval,
+                                       const std::vector<monitor_point>& points,
+                                       const std::optional<bpcm::checkpoint_extras>& resumed) {
   fs::create_directories(o.out);
   bpcm::model_frames frames(o.out, name);
   bpcm::bond_tracker bonds;
@@ -243,9 +258,6 @@ std::pair<double, double> run(Model& m, const std::string& name, const options& 
     x.put("points_bytes", static_cast<std::uint64_t>(monitor.csv().bytes()));
   };
   bpcm::progress bar(name);
-  auto show_progress = [&](const Model& s) {
-    report(bar, s.time, t_end, s.step_count, static_cast<long long>(s.particles.size()));
-  };
   // The time-step report at the start, and again when the split or the governing class changes
   // (step_class_watch).
   const bpcm::time_step_report start = m.step_report();
@@ -255,11 +267,14 @@ std::pair<double, double> run(Model& m, const std::string& name, const options& 
   const long long steps0 = m.step_count, broad0 = m.particle_broad_phase_runs();
   const double time0 = m.time;
   const auto wall0 = std::chrono::steady_clock::now();
-  m.run_until(t_end, bonds, bpcm::every(frame_interval, frames, frame_start),
-              bpcm::every(monitor_interval, globals, monitor_start),
-              bpcm::every(monitor_interval, monitor, monitor_start), show_progress, watch,
-              examples::checkpoints(o.restart, o.out, name, cursors));
+  step_to(t_end, bonds, bpcm::every(frame_interval, frames, frame_start),
+          bpcm::every(monitor_interval, globals, monitor_start),
+          bpcm::every(monitor_interval, monitor, monitor_start), progress_line{bar, t_end}, watch,
+          examples::checkpoints(o.restart, o.out, name, cursors));
   const std::chrono::duration<double> wall = std::chrono::steady_clock::now() - wall0;
+  // The bond count of the closing lines reads the model as it ends (a decomposed run's
+  // observers saw it last at their last sample).
+  bonds(m);
   bar.finish(m.time, t_end, m.step_count, static_cast<long long>(m.particles.size()));
   require_finite(m);
   const double mass1 = m.total_mass();
@@ -277,14 +292,68 @@ std::pair<double, double> run(Model& m, const std::string& name, const options& 
   const double per_wall = wall.count() > 0.0 ? 1.0 / wall.count() : 0.0;
   std::printf(
       "steps=%lld wall=%.3f s steps_per_s=%.4g time_step=%.4g s sim_per_wall=%.4g "
-      "broad_phase_runs=%lld\n",
+      "broad_phase_runs=%lld ranks=%d threads=%d\n",
       steps, wall.count(), static_cast<double>(steps) * per_wall, m.time_step(),
-      (m.time - time0) * per_wall, m.particle_broad_phase_runs() - broad0);
+      (m.time - time0) * per_wall, m.particle_broad_phase_runs() - broad0, ranks,
+      bpcm::parallel_threads());
   std::printf("frames=%zu pvd=%s\n", frames.frames(), frames.pvd().string().c_str());
   std::printf("mass_initial=%.17g mass_final=%.17g relative_mass_change=%.3g\n", mass0, mass1,
               std::abs(mass1 - mass0) / mass0);
   std::printf("replaced_elements=%zu broken_bonds=%zu\n", m.replacements.size(), bonds.broken());
   return {mass0, mass1};
+}
+
+#if defined(BPCM_HAS_MPI)
+template <class Config>
+bpcm::mpi::distributed_model<Config> decompose(bpcm::mpi::communicator world,
+                                               const bpcm::model<Config>& m) {
+  return bpcm::mpi::distributed_model<Config>(world, m);
+}
+#endif
+
+/// Runs `m` to `t_end` writing `frames` frames (plus one at the start), the monitors
+/// `points.csv` (monitor points) and `globals.csv` every `monitor_interval`, a progress line,
+/// checkpoints (--checkpoint-every) and (if `plots`) the PNGs through scripts/plot_frames.py.
+/// With `resumed` (the extras of the checkpoint `m` was restored from) the frame series, the
+/// monitors and the bond count continue those of the run that wrote it. Returns the mass
+/// before and after.
+///
+/// Under mpirun on several ranks (built with bpcm::mpi) every rank has built, restored and
+/// settled the same whole model `m`; it is decomposed here (mpi::distributed_model), rank 0
+/// observes the gathered model and writes every file and line, and at the end `m` is the
+/// whole model again on every rank, bit for bit what one rank ends with.
+template <class Model>
+std::pair<double, double> run(Model& m, const std::string& name, const options& o, double t_end,
+                              double monitor_interval, const std::vector<monitor_point>& points,
+                              const std::optional<bpcm::checkpoint_extras>& resumed) {
+  // The multi-rate split (docs/conventions.md "Multi-rate stepping"): chosen here, after the
+  // settling, and kept by a checkpoint with the other settings.
+  if (resumed) {
+    bpcm::require(!o.node_substeps_given || m.settings.node_substeps == o.node_substeps, name,
+                  ": --restart continues --node-substeps ", m.settings.node_substeps, ", not ",
+                  o.node_substeps, " (leave it out, or start a new run)");
+  } else {
+    m.settings.node_substeps = o.node_substeps;
+    m.use_stable_time_step();
+  }
+#if defined(BPCM_HAS_MPI)
+  const bpcm::mpi::communicator world;
+  if (world.size() > 1) {
+    auto d = decompose(world, m);
+    const auto step_to = [&](double t, auto&&... observers) {
+      d.run_until(t, observers...);
+      m = d.gather_model();
+    };
+    if (world.rank() != 0) {
+      step_to(t_end);  // the same collective calls as rank 0's, without its observers
+      return {0.0, 0.0};
+    }
+    return observed_run(m, step_to, world.size(), name, o, t_end, monitor_interval, points,
+                        resumed);
+  }
+#endif
+  const auto step_to = [&m](double t, auto&&... observers) { m.run_until(t, observers...); };
+  return observed_run(m, step_to, 1, name, o, t_end, monitor_interval, points, resumed);
 }
 
 /// The closing line of both examples; `blocks` is what the example counts as a block (rock

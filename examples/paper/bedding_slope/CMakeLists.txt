@@ -1,4 +1,4 @@
-bpcm_example(bedding_slope SCRIPTS OPENMP)
+bpcm_example(bedding_slope SCRIPTS OPENMP MPI)
 
 # The command-line contract on short runs without plots: the closing line, 2D and 3D; an
 # unknown option exits 2 with a bpcm: message. (Replacement, mass and repeatability are checked
@@ -46,4 +46,17 @@ if(BPCM_BUILD_TESTS)
                    "-DMISMATCH_ERROR=bedding_slope: --restart [^ ]+ continues the scene --dim 3, not --dim 2"
                    -P ${PROJECT_SOURCE_DIR}/examples/common/restart_check.cmake)
   set_tests_properties(example_bedding_slope_3d_restart PROPERTIES LABELS "example;no_sanitize")
+endif()
+
+# Decomposed on 2 and 3 ranks through the first breaking (elements replaced by random clusters
+# from 4.47 s on): the one-rank closing lines, frames and monitors, byte for byte.
+if(BPCM_BUILD_TESTS AND TARGET bpcm::mpi)
+  add_test(NAME example_bedding_slope_ranks
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:bedding_slope>
+                   -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/ranks
+                   -DT=5.6 -DFRAMES=4 -DARGS=--no-plots
+                   -P ${PROJECT_SOURCE_DIR}/examples/common/ranks_check.cmake)
+  set_tests_properties(example_bedding_slope_ranks PROPERTIES
+    LABELS "mpi;example;no_sanitize" PROCESSORS 2 TIMEOUT 600
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
 endif()

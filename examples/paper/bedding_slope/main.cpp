@@ -61,7 +61,8 @@ void run(const landslide::options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return examples::guarded_main([&] {
+  landslide::ranks ranks(argc, argv);
+  return ranks.finish(examples::guarded_main([&] {
     const landslide::options o = landslide::parse("bedding_slope", argc, argv, true, true);
     if (o.dim == 3) {
       bpcm::require(o.scale == "small", "bedding_slope: --dim 3 has only the small scale, got '",
@@ -71,5 +72,5 @@ int main(int argc, char** argv) {
       run<2>(o);
     }
     return 0;
-  });
+  }));
 }

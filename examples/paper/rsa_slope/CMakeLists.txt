@@ -1,4 +1,4 @@
-bpcm_example(rsa_slope SCRIPTS OPENMP)
+bpcm_example(rsa_slope SCRIPTS OPENMP MPI)
 
 # The command-line contract on a short run (0.05 s of the small case, no plots): frames written,
 # mass kept to round-off (no replacement here), the closing line; an unknown option exits 2.
@@ -32,12 +32,26 @@ if(BPCM_BUILD_TESTS)
   set_tests_properties(example_rsa_slope_rejects_missing_value PROPERTIES
     PASS_REGULAR_EXPRESSION "bpcm: rsa_slope: option --time needs a value"
     LABELS "example;no_sanitize")
-  # Under mpirun on two ranks (as OpenMPI tells its processes) it stops before building anything.
-  add_test(NAME example_rsa_slope_refuses_ranks COMMAND rsa_slope --time 0.01)
-  set_tests_properties(example_rsa_slope_refuses_ranks PROPERTIES
-    ENVIRONMENT "OMPI_COMM_WORLD_SIZE=2"
-    PASS_REGULAR_EXPRESSION "bpcm: rsa_slope: started as one of 2 MPI ranks \\(OMPI_COMM_WORLD_SIZE\\); it runs on one rank"
-    LABELS "example;no_sanitize")
+  if(TARGET bpcm::mpi)
+    # Decomposed on 2 and 3 ranks: the one-rank closing lines, frames and monitors, byte for
+    # byte; a checkpoint of 2 ranks continued on 3 ends the same.
+    add_test(NAME example_rsa_slope_ranks
+             COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:rsa_slope>
+                     -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/ranks
+                     -DT=0.04 -DFRAMES=2 -DHALF=0.02 -DHALF_FRAMES=1 -DARGS=--no-plots
+                     -P ${PROJECT_SOURCE_DIR}/examples/common/ranks_check.cmake)
+    set_tests_properties(example_rsa_slope_ranks PROPERTIES
+      LABELS "mpi;example;no_sanitize" PROCESSORS 2 TIMEOUT 600
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  else()
+    # Built without MPI, under mpirun on two ranks (as OpenMPI tells its processes) it stops
+    # before building anything.
+    add_test(NAME example_rsa_slope_refuses_ranks COMMAND rsa_slope --time 0.01)
+    set_tests_properties(example_rsa_slope_refuses_ranks PROPERTIES
+      ENVIRONMENT "OMPI_COMM_WORLD_SIZE=2"
+      PASS_REGULAR_EXPRESSION "bpcm: rsa_slope: started as one of 2 MPI ranks \\(OMPI_COMM_WORLD_SIZE\\); built without MPI it runs on one rank"
+      LABELS "example;no_sanitize")
+  endif()
   add_test(NAME example_rsa_slope_help COMMAND rsa_slope --help)
   set_tests_properties(example_rsa_slope_help PROPERTIES
     PASS_REGULAR_EXPRESSION "^usage: rsa_slope \\[--scale small\\|paper\\][^\n]*\nUsage: [^\n]*\n\nOptions:\n"

@@ -17,7 +17,8 @@
 #include "scenes/rsa_scene.hpp"
 
 int main(int argc, char** argv) {
-  return examples::guarded_main([&] {
+  landslide::ranks ranks(argc, argv);
+  return ranks.finish(examples::guarded_main([&] {
     const landslide::options o = landslide::parse("rsa_slope", argc, argv, false);
     const bool paper = o.scale == "paper";
     rsa::geometry g = paper ? rsa::paper() : rsa::small();
@@ -52,5 +53,5 @@ int main(int argc, char** argv) {
     landslide::run(m, "rsa_slope", o, t_end, t_end / 200.0, s.monitors, resumed);
     landslide::print_last_line(m, s.first_free_node, static_cast<long long>(s.rock_bodies.size()));
     return 0;
-  });
+  }));
 }
