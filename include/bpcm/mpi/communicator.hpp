@@ -56,6 +56,25 @@ class byte_buffer {
     bytes_.resize(at + sizeof(T));
     std::memcpy(bytes_.data() + at, &value, sizeof(T));
   }
+  /// Appends the values of `values` in one copy.
+  template <class T>
+  void put_all(std::span<const T> values) {
+    static_assert(std::is_trivially_copyable_v<T> || std::is_trivially_destructible_v<T>);
+    const std::size_t at = bytes_.size(), n = values.size() * sizeof(T);
+    bytes_.resize(at + n);
+    if (n > 0) std::memcpy(bytes_.data() + at, values.data(), n);
+  }
+  /// Reads `count` values in one copy (what put_all wrote).
+  template <class T>
+  std::vector<T> get_all(std::size_t count) {
+    require(read_ + count * sizeof(T) <= bytes_.size(), "message of ", bytes_.size(),
+            " bytes read past its end at byte ", read_);
+    std::vector<T> values(count);
+    if (count > 0)
+      std::memcpy(static_cast<void*>(values.data()), bytes_.data() + read_, count * sizeof(T));
+    read_ += count * sizeof(T);
+    return values;
+  }
   template <class T>
   T get() {
     T value;

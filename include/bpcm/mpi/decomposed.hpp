@@ -154,10 +154,9 @@ class decomposed {
   particle_store<D> gather(int root = 0) {
     std::vector<byte_buffer> all = comm_.gather(owned_particles(), root);
     std::vector<record> records;
-    std::vector<std::pair<contact_key, state>> unused;
-    for (byte_buffer& b : all) read_part(b, records, unused);
-    std::sort(records.begin(), records.end(),
-              [](const record& x, const record& y) { return x.id < y.id; });
+    std::vector<contact_key> keys;
+    std::vector<state> states;
+    if (comm_.rank() == root) whole_scene(all, records, keys, states);
     particle_store<D> ps;
     for (const record& r : records) add_record(ps, r);
     return ps;
@@ -315,47 +314,51 @@ class decomposed {
   /// The whole scene on `root`, and on every rank when `everywhere` (nothing elsewhere
   /// otherwise).
   std::optional<system> gather_system_on(int root, bool everywhere) {
+    std::optional<system> out;
+    if (everywhere || comm_.rank() == root) out.emplace();
+    gather_system_into(root, everywhere, out ? &*out : nullptr);
+    return out;
+  }
+
+  /// gather_system_on into `out` (on `root`, and on every rank when `everywhere`; null
+  /// elsewhere), which keeps its storage: a gather of every sample of a run allocates little.
+  void gather_system_into(int root, bool everywhere, system* out) {
     byte_buffer mine = owned_particles();
     put_owned_states(mine);
     std::vector<byte_buffer> all = comm_.gather(mine, root);
-    byte_buffer whole;
-    if (comm_.rank() == root) {
-      // Re-pack as one rank's message: particles, then states, in global order.
-      std::vector<record> records;
-      std::vector<std::pair<contact_key, state>> states;
-      for (byte_buffer& b : all) read_part(b, records, states);
-      std::sort(records.begin(), records.end(),
-                [](const record& x, const record& y) { return x.id < y.id; });
-      std::sort(states.begin(), states.end(),
-                [](const auto& x, const auto& y) { return x.first < y.first; });
-      whole.put(static_cast<long long>(records.size()));
-      for (const record& r : records) whole.put(r);
-      whole.put(static_cast<long long>(states.size()));
-      for (const auto& [k, st] : states) whole.put(k), whole.put(st);
-    }
-    if (everywhere)
+    std::vector<record> records;
+    std::vector<contact_key> keys;
+    std::vector<state> states;
+    if (comm_.rank() == root) whole_scene(all, records, keys, states);
+    if (everywhere) {
+      // One rank's message: the records, then the keys and states, in global order.
+      byte_buffer whole;
+      if (comm_.rank() == root) {
+        whole.put(static_cast<long long>(records.size()));
+        whole.put_all(std::span<const record>(records));
+        whole.put(static_cast<long long>(keys.size()));
+        whole.put_all(std::span<const contact_key>(keys));
+        whole.put_all(std::span<const state>(states));
+      }
       comm_.broadcast(whole, root);
-    else if (comm_.rank() != root)
-      return std::nullopt;
-    system out = local_;
+      if (comm_.rank() != root) {
+        records = whole.get_all<record>(static_cast<std::size_t>(whole.get<long long>()));
+        const auto m = static_cast<std::size_t>(whole.get<long long>());
+        keys = whole.get_all<contact_key>(m);
+        states = whole.get_all<state>(m);
+      }
+    }
+    if (!out) return;
+    *out = local_;
     particle_store<D> store;
     std::vector<extra> extras;
-    const auto n = whole.get<long long>();
-    for (long long i = 0; i < n; ++i) {
-      const record r = whole.get<record>();
+    extras.reserve(records.size());
+    for (const record& r : records) {
       add_record(store, r);
       extras.push_back(r.more);
     }
-    const auto m = whole.get<long long>();
-    std::vector<contact_key> keys;
-    std::vector<state> sts;
-    for (long long i = 0; i < m; ++i) {
-      keys.push_back(whole.get<contact_key>());
-      sts.push_back(whole.get<state>());
-    }
-    Host::install(out, std::move(store), std::move(extras), {}, {},
-                  contact_history<state>::of(keys, sts));
-    return out;
+    Host::install(*out, std::move(store), std::move(extras), {}, {},
+                  contact_history<state>::of(keys, states));
   }
 
   communicator comm_;
@@ -411,17 +414,42 @@ class decomposed {
     ps.fixed.push_back(r.fixed);
   }
 
-  /// A gathered message: particle records, then (key, state) entries with global ids.
-  static void read_part(byte_buffer& b, std::vector<record>& records,
-                        std::vector<std::pair<contact_key, state>>& states) {
-    while (!b.done()) {
-      const auto tag = b.get<int>();
-      if (tag == particle_tag) {
-        records.push_back(b.get<record>());
-      } else {
-        const contact_key k = b.get<contact_key>();
-        states.push_back({k, b.get<state>()});
+  /// The whole scene from every rank's gathered message (particle records, then (key, state)
+  /// entries with global ids): the records at their global ids, the keys sorted with their
+  /// states.
+  void whole_scene(std::vector<byte_buffer>& all, std::vector<record>& records,
+                   std::vector<contact_key>& keys, std::vector<state>& states) const {
+    records.assign(static_cast<std::size_t>(global_count_), record{});
+    std::vector<char> placed(records.size(), 0);
+    std::vector<contact_key> unsorted_keys;
+    std::vector<state> unsorted_states;
+    for (byte_buffer& b : all)
+      while (!b.done()) {
+        if (b.get<int>() == particle_tag) {
+          const record r = b.get<record>();
+          const auto at = static_cast<std::size_t>(r.id);
+          require(r.id >= 0 && at < records.size() && !placed[at], name_, ": particle id ", r.id,
+                  " out of range or owned twice in a gather of ", records.size());
+          records[at] = r;
+          placed[at] = 1;
+        } else {
+          unsorted_keys.push_back(b.get<contact_key>());
+          unsorted_states.push_back(b.get<state>());
+        }
       }
+    require(std::find(placed.begin(), placed.end(), 0) == placed.end(), name_, ": a gather of ",
+            records.size(), " particles missed one");
+    std::vector<std::size_t> order(unsorted_keys.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t x, std::size_t y) { return unsorted_keys[x] < unsorted_keys[y]; });
+    keys.clear();
+    states.clear();
+    keys.reserve(order.size());
+    states.reserve(order.size());
+    for (std::size_t i : order) {
+      keys.push_back(unsorted_keys[i]);
+      states.push_back(unsorted_states[i]);
     }
   }
 

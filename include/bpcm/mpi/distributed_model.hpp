@@ -266,13 +266,9 @@ class distributed_model : public decomposed<model_host<Config>> {
     if (root) due = (observer_due(observers, this->local_) || ... || false) ? 1 : 0;
     this->comm_.broadcast(due, 0);
     if (!due) return;
-    std::optional<system> whole = this->gather_system_on(0, false);
-    if (!root) return;
-    if (observed_)
-      *observed_ = std::move(*whole);
-    else
-      observed_.emplace(std::move(*whole));
-    (observers(*observed_), ...);
+    if (root && !observed_) observed_.emplace();
+    this->gather_system_into(0, false, root ? &*observed_ : nullptr);
+    if (root) (observers(*observed_), ...);
   }
 
   /// The whole model the observers read on rank 0, one object for the run (observe).
