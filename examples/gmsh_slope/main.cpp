@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
     // Gravity is brought on with local damping before the clock starts (a slope placed at rest,
     // not dropped), as in the paper's slopes (docs/examples/rsa_slope.md).
     const auto wall1 = std::chrono::steady_clock::now();
-    if (settle > 0.0) m.settle(settle, 0.8);
+    if (settle > 0.0) landslide::settle(m, settle, 0.8);
     const std::chrono::duration<double> settling = std::chrono::steady_clock::now() - wall1;
     std::printf("%s: time step %.3g s, %zu bonds intact after settling (%.3f s wall)\n",
                 program.c_str(), m.time_step(), static_cast<std::size_t>(m.history().size()),

@@ -189,24 +189,23 @@ struct step_class_watch {
   }
 };
 
-/// The progress line as an observer: redrawn (and, in a decomposed run, the model gathered for
-/// it) only when the bar would redraw (solve/observer.hpp).
+/// The progress line, an observer on one rank; a decomposed run draws it from its counts after
+/// every step (show), without gathering the model.
 struct progress_line {
   bpcm::progress& bar;
   double end;
   template <class Model>
   void operator()(const Model& s) {
-    report(bar, s.time, end, s.step_count, static_cast<long long>(s.particles.size()));
+    show(s.time, s.step_count, static_cast<long long>(s.particles.size()));
   }
-  template <class Model>
-  bool due(const Model&) const {
-    return bar.due();
+  void show(double time, long long steps, long long particles) {
+    report(bar, time, end, steps, particles);
   }
 };
 
-/// The run of `m`, with its observers, by `step_to(t_end, observers...)`: m.run_until on one
-/// rank; a decomposed run that leaves the whole model in `m` afterwards (run() below). `ranks`
-/// is what the throughput line reports.
+/// The run of `m`, with its observers, by `step_to(t_end, progress, observers...)`:
+/// m.run_until on one rank; a decomposed run that leaves the whole model in `m` afterwards
+/// (run() below). `ranks` is what the throughput line reports.
 template <class Model, class StepTo>
 std::pair<double, double> observed_run(Model& m, StepTo&& step_to, int ranks,
                                        const std::string& name, const options& o, double t_end,
@@ -267,9 +266,10 @@ std::pair<double, double> observed_run(Model& m, StepTo&& step_to, int ranks,
   const long long steps0 = m.step_count, broad0 = m.particle_broad_phase_runs();
   const double time0 = m.time;
   const auto wall0 = std::chrono::steady_clock::now();
-  step_to(t_end, bonds, bpcm::every(frame_interval, frames, frame_start),
+  progress_line progress{bar, t_end};
+  step_to(t_end, &progress, bonds, bpcm::every(frame_interval, frames, frame_start),
           bpcm::every(monitor_interval, globals, monitor_start),
-          bpcm::every(monitor_interval, monitor, monitor_start), progress_line{bar, t_end}, watch,
+          bpcm::every(monitor_interval, monitor, monitor_start), watch,
           examples::checkpoints(o.restart, o.out, name, cursors));
   const std::chrono::duration<double> wall = std::chrono::steady_clock::now() - wall0;
   // The bond count of the closing lines reads the model as it ends (a decomposed run's
@@ -311,6 +311,23 @@ bpcm::mpi::distributed_model<Config> decompose(bpcm::mpi::communicator world,
 }
 #endif
 
+/// model::settle(duration, alpha), decomposed like run() under mpirun on several ranks (every
+/// rank has built the same whole model, and holds the settled whole model afterwards, bit for
+/// bit what one rank settles).
+template <class Model>
+void settle(Model& m, double duration, double alpha) {
+#if defined(BPCM_HAS_MPI)
+  const bpcm::mpi::communicator world;
+  if (world.size() > 1) {
+    auto d = decompose(world, m);
+    d.settle(duration, alpha);
+    m = d.gather_model();
+    return;
+  }
+#endif
+  m.settle(duration, alpha);
+}
+
 /// Runs `m` to `t_end` writing `frames` frames (plus one at the start), the monitors
 /// `points.csv` (monitor points) and `globals.csv` every `monitor_interval`, a progress line,
 /// checkpoints (--checkpoint-every) and (if `plots`) the PNGs through scripts/plot_frames.py.
@@ -340,19 +357,26 @@ std::pair<double, double> run(Model& m, const std::string& name, const options& 
   const bpcm::mpi::communicator world;
   if (world.size() > 1) {
     auto d = decompose(world, m);
-    const auto step_to = [&](double t, auto&&... observers) {
-      d.run_until(t, observers...);
+    // Every rank makes the same collective calls; the observers are rank 0's (model::run_until's
+    // loop, with the progress drawn from the counts every rank holds).
+    const auto step_to = [&](double t, progress_line* progress, auto&&... observers) {
+      while (d.time() < t - 0.5 * d.time_step()) {
+        d.step_with(d.local().blocks.damping, observers...);
+        if (progress) progress->show(d.time(), d.step_count(), d.global_count());
+      }
       m = d.gather_model();
     };
     if (world.rank() != 0) {
-      step_to(t_end);  // the same collective calls as rank 0's, without its observers
+      step_to(t_end, nullptr);
       return {0.0, 0.0};
     }
     return observed_run(m, step_to, world.size(), name, o, t_end, monitor_interval, points,
                         resumed);
   }
 #endif
-  const auto step_to = [&m](double t, auto&&... observers) { m.run_until(t, observers...); };
+  const auto step_to = [&m](double t, progress_line* progress, auto&&... observers) {
+    m.run_until(t, *progress, observers...);
+  };
   return observed_run(m, step_to, 1, name, o, t_end, monitor_interval, points, resumed);
 }
 

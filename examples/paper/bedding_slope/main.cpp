@@ -46,7 +46,7 @@ void run(const landslide::options& o) {
                 " continues --min-radius-ratio ", m.generation_params.min_radius_ratio, ", not ",
                 o.min_radius_ratio, " (leave it out, or start a new run)");
   // The body is placed at rest on the plane: gravity is brought on with local damping first.
-  if (!resumed) m.settle(0.2, 0.8);
+  if (!resumed) landslide::settle(m, 0.2, 0.8);
   std::printf("bedding_slope: time step %.3g s\n", m.time_step());
   landslide::run(m, "bedding_slope", o, t_end, t_end / 200.0, s.monitors, resumed);
   // A restart replaced the model's bodies: read the body again (a reference from before it

@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
     // Gravity is brought on with local damping before the clock starts (a layer placed at
     // rest, not dropped): 0.3 s of damped steps.
     const auto wall0 = std::chrono::steady_clock::now();
-    if (!resumed) m.settle(0.3, 0.8);
+    if (!resumed) landslide::settle(m, 0.3, 0.8);
     const std::chrono::duration<double> settling = std::chrono::steady_clock::now() - wall0;
     std::printf("rsa_slope: time step %.3g s, %zu bonds intact%s (%.3f s wall)\n", m.time_step(),
                 static_cast<std::size_t>(m.history().size()), resumed ? "" : " after settling",

@@ -33,13 +33,6 @@ class progress {
     std::fflush(stdout);
   }
 
-  /// Whether update() would redraw now (solve/observer.hpp: a decomposed run gathers its model for
-  /// the progress line only then).
-  bool due(double min_interval = 0.25) const {
-    return interactive_ &&
-           std::chrono::duration<double>(clock::now() - last_).count() >= min_interval;
-  }
-
   /// Ends the line (terminal) or prints one summary line (non-terminal).
   void finish(double time, double end_time, long long steps, long long particles) {
     const std::string text = line(time, end_time, steps, particles, clock::now());
