@@ -170,11 +170,9 @@ struct step_class_watch {
   int last_substeps = 1;
   double last_step = 0.0;
   long long seen = -1;
-  /// After a new estimate of the step (solve/observer.hpp).
-  template <class Model>
-  bool due(const Model& m) const {
-    return m.step_estimates() != seen;
-  }
+  /// It reads the clock and the step report alone (solve/observer.hpp): a decomposed run calls it
+  /// with rank 0's part, without a gather.
+  static constexpr bool whole_model = false;
   template <class Model>
   void operator()(const Model& m) {
     if (m.step_estimates() == seen) return;

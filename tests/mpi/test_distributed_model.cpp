@@ -227,3 +227,70 @@ TEST_CASE("the energy budget of a decomposed breaking block, observed on rank 0,
     CHECK(std::abs(a.residual + a.block_dissipation) <= 1e-3 * alone.scale());
   }
 }
+
+namespace model_ranks {
+
+/// One row per call: the clock, and (with the whole model) the kinetic energy and particle count.
+struct observed_row {
+  long long step;
+  double time, time_step, kinetic_energy;
+  bpcm::index particles;
+  bool operator==(const observed_row&) const = default;
+};
+
+/// Sampled: reads the whole model at every `every`-th step (its own due, solve/observer.hpp).
+struct every_few_steps {
+  long long every;
+  std::vector<observed_row> rows;
+  template <class Model>
+  bool due(const Model& m) const {
+    return m.step_count % every == 0;
+  }
+  template <class Model>
+  void operator()(const Model& m) {
+    if (!due(m)) return;
+    rows.push_back({m.step_count, m.time, m.time_step(), m.kinetic_energy(), m.particles.size()});
+  }
+};
+
+/// Reads the clock alone, after every step, from rank 0's part.
+struct clock_reader {
+  static constexpr bool whole_model = false;
+  std::vector<observed_row> rows;
+  template <class Model>
+  void operator()(const Model& m) {
+    rows.push_back({m.step_count, m.time, m.time_step(), 0.0, 0});
+  }
+};
+
+}  // namespace model_ranks
+
+TEST_CASE(
+    "observers on rank 0: a sampled one reads the whole model when due, a clock reader "
+    "every step") {
+  using breaking_model = model<test::model_config<2, mohr_coulomb_softening, single_particle>>;
+  using decomposed_breaking =
+      mpi::distributed_model<test::model_config<2, mohr_coulomb_softening, single_particle>>;
+  mpi::communicator world;
+  breaking_model one = thrown_block<breaking_model>(test::softening_rock(5e7, 2e4));
+  decomposed_breaking many(world, thrown_block<breaking_model>(test::softening_rock(5e7, 2e4)));
+  one.use_stable_time_step();  // as the decomposed model does on the whole model
+  const double t_end = 700 * one.time_step();
+  every_few_steps sampled_one{25, {}}, sampled_many{25, {}};
+  clock_reader clock_one, clock_many;
+  one.run_until(t_end, sampled_one, clock_one);
+  // Only rank 0's observers are read: the other ranks pass none.
+  if (world.rank() == 0)
+    many.run_until(t_end, sampled_many, clock_many);
+  else
+    many.run_until(t_end);
+  if (world.rank() == 0) {
+    CHECK(sampled_one.rows.size() >= 28);
+    CHECK(sampled_many.rows == sampled_one.rows);
+    CHECK(clock_one.rows.size() == static_cast<std::size_t>(one.step_count));
+    CHECK(clock_many.rows == clock_one.rows);
+    // The samples span the breaking: particles were added between the first and the last.
+    CHECK(sampled_one.rows.back().particles > sampled_one.rows.front().particles);
+  }
+  CHECK(many.step_count() == one.step_count);
+}

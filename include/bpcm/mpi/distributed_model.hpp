@@ -258,17 +258,31 @@ class distributed_model : public decomposed<model_host<Config>> {
   }
 
  private:
-  /// The observers' part of step_with: rank 0 decides for every rank whether to gather.
+  /// The observers' part of step_with: rank 0 decides for every rank whether to gather. An
+  /// observer that does not read the whole model (needs_whole_model) is called with rank 0's
+  /// part after every step.
   template <class... Observers>
   void observe(Observers&... observers) {
     const bool root = this->comm_.rank() == 0;
     std::uint8_t due = 0;
-    if (root) due = (observer_due(observers, this->local_) || ... || false) ? 1 : 0;
+    if (root)
+      due =
+          ((needs_whole_model<Observers> && observer_due(observers, this->local_)) || ... || false)
+              ? 1
+              : 0;
     this->comm_.broadcast(due, 0);
-    if (!due) return;
-    if (root && !observed_) observed_.emplace();
-    this->gather_system_into(0, false, root ? &*observed_ : nullptr);
-    if (root) (observers(*observed_), ...);
+    if (due) {
+      if (root && !observed_) observed_.emplace();
+      this->gather_system_into(0, false, root ? &*observed_ : nullptr);
+    }
+    if (!root) return;
+    [[maybe_unused]] const auto call = [&](auto& o) {
+      if constexpr (!needs_whole_model<std::remove_cvref_t<decltype(o)>>)
+        o(std::as_const(this->local_));
+      else if (due)
+        o(*observed_);
+    };
+    (call(observers), ...);
   }
 
   /// The whole model the observers read on rank 0, one object for the run (observe).

@@ -12,6 +12,11 @@
 /// rank 0 decides for all ranks). An observer that is not due may still be called (one rank
 /// calls every observer after every step, a decomposed run all of them on a step where one is
 /// due), so its call must do nothing wrong when not due.
+///
+/// An observer that reads only what every rank holds alike, and not the particles (the clock, the
+/// time step and its report, the replacement records), says so with
+/// `static constexpr bool whole_model = false`: a decomposed run calls it after every step with
+/// rank 0's part of the model, and gathers nothing for it.
 
 #include <concepts>
 
@@ -29,5 +34,12 @@ bool observer_due(const Observer& o, const Model& m) {
     return true;
   }
 }
+
+/// Whether observer type `Observer` reads the whole model (true unless it declares
+/// `static constexpr bool whole_model = false`).
+template <class Observer>
+inline constexpr bool needs_whole_model = !requires {
+  requires !Observer::whole_model;
+};
 
 }  // namespace bpcm
