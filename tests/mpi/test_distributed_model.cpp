@@ -294,3 +294,39 @@ TEST_CASE(
   }
   CHECK(many.step_count() == one.step_count);
 }
+
+TEST_CASE_TEMPLATE(
+    "a model decomposed right after a step that replaced elements continues as one "
+    "rank (a restart across rank counts at a replacement)",
+    Generation, single_particle, random_cluster) {
+  using breaking_model = model<test::model_config<2, mohr_coulomb_softening, Generation>>;
+  using decomposed_breaking =
+      mpi::distributed_model<test::model_config<2, mohr_coulomb_softening, Generation>>;
+  mpi::communicator world;
+  breaking_model one = thrown_block<breaking_model>(test::softening_rock(5e7, 2e4));
+  bool fixed_step = false;
+  SUBCASE("the stable step") {}
+  SUBCASE("a fixed step") {
+    fixed_step = true;
+  }
+  // Step to the end of the first step that replaced elements, fixed_step: with the stable step in
+  // use the new particles' first contacts are found and preloaded (Eq. 30) by the re-estimate
+  // at the end of that step; with a fixed step they wait for the next step's detection, here
+  // after the decomposition.
+  if (fixed_step) one.set_time_step(0.5 * one.stable_time_step());
+  while (one.replacements.empty() && one.step_count < 4000) one.step();
+  REQUIRE(!one.replacements.empty());
+  const std::size_t first_replaced = one.replacements.size();
+  decomposed_breaking many(world, one);
+  for (long s = 0; s < 400; ++s) one.step(), many.step();
+  const breaking_model whole = many.gather_model();
+  CHECK(particles_differing(whole.particles, one.particles) == 0);
+  CHECK(many.local().blocks.nodes.x == one.blocks.nodes.x);
+  CHECK(many.kinetic_energy() == one.kinetic_energy());
+  REQUIRE(whole.replacements.size() == one.replacements.size());
+  for (std::size_t k = 0; k < one.replacements.size(); ++k)
+    CHECK(whole.replacements[k].preload_energy == one.replacements[k].preload_energy);
+  MESSAGE("decomposed after ", first_replaced, " replacements; ", one.replacements.size(),
+          " at the end");
+  CHECK(one.replacements.front().preload_energy > 0.0);
+}

@@ -157,9 +157,6 @@ struct model_host {
   static void check(const system& m) {
     require(m.phase_.scene_ids.empty() && m.phase_.ghost.empty(),
             "distributed_model: the scene is already a rank's part");
-    require(m.pending_stress_.empty(),
-            "distributed_model: the scene has generated particles waiting for their first "
-            "contacts (Eq. 30); step it once before decomposing it");
   }
 };
 
@@ -460,10 +457,14 @@ class distributed_model : public decomposed<model_host<Config>> {
     }
   };
 
-  /// Eq. 2's check and the first stable step, on the whole model.
+  /// Eq. 2's check and the first stable step, on the whole model; and where generated particles
+  /// wait for their first contacts (a replacement at a fixed step), the reach of their elements'
+  /// sides, which a rank could not measure from its part (model::measure_pending_reach: one rank
+  /// measures it at the next detection, from the same positions).
   static system prepared(system whole) {
     whole.check_contact_tolerance();
     if (whole.time_step() <= 0.0) whole.use_stable_time_step();
+    if (whole.generated_waiting() && whole.pending_reach_.empty()) whole.measure_pending_reach();
     return whole;
   }
 
