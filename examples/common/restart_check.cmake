@@ -41,15 +41,7 @@ function(run_example name)
   set(${name}_out "${out}" PARENT_SCOPE)
 endfunction()
 
-# The lines that must agree: frames=<n> (without the path), mass, replacement and bond counts,
-# and the closing line.
-function(summary text result)
-  string(REGEX MATCH "frames=[0-9]+" frames "${text}")
-  string(REGEX MATCH "mass_initial=[^\n]*" mass "${text}")
-  string(REGEX MATCH "replaced_elements=[^\n]*" counts "${text}")
-  string(REGEX MATCH "[^\n]*\n$" last "${text}")
-  set(${result} "${frames}\n${mass}\n${counts}\n${last}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/closing_lines.cmake)  # summary()
 
 function(the_checkpoint folder result)
   file(GLOB checkpoints ${folder}/*checkpoint*.bpcm)
