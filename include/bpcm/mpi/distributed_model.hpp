@@ -28,9 +28,12 @@
 ///     re-estimate of the step reads their positions.
 /// The kinetic energy and the gathered model are formed in the one-rank order on rank 0.
 ///
+/// Observers see the whole model, gathered on rank 0 on the steps where one of them is due
+/// (solve/observer.hpp, step_with).
+///
 /// Not decomposed: the blocks' own work (every rank computes every element and block–block
-/// contact), a scene built in parts, the sums of an energy budget (observers see the whole
-/// model, gathered on rank 0) and the run's frames (docs/mpi.md).
+/// contact), a scene built in parts, and the sums of an energy budget and of the frames, which
+/// read the gathered model (docs/mpi.md).
 
 #include <algorithm>
 #include <cmath>
