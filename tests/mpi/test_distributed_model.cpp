@@ -25,6 +25,13 @@ namespace model_ranks {
 using coupled_config = test::model_config<2, linear_elastic, single_particle>;
 using coupled_model = model<coupled_config>;
 using decomposed_model = mpi::distributed_model<coupled_config>;
+/// The weak softening block of the breaking cases, its failed elements replaced by `Generation`.
+template <class Generation>
+using breaking_config = test::model_config<2, mohr_coulomb_softening, Generation>;
+template <class Generation>
+using breaking_model = model<breaking_config<Generation>>;
+template <class Generation>
+using decomposed_breaking = mpi::distributed_model<breaking_config<Generation>>;
 
 /// A block (8 × 3 cells of `rock`) thrown onto a bed of 32 × 6 discs in a tray of fixed discs,
 /// 20 discs falling onto the block.
@@ -56,6 +63,12 @@ Model thrown_block(const block_material<typename Model::block_law_type>& rock) {
   m.settings.particles_per_chunk = 32;  // many thread chunks, cut by the rank boundaries
   m.settings.retime_interval = 50;
   return m;
+}
+
+/// The weak softening block (strength 20 kPa) that breaks on the discs.
+template <class Generation>
+breaking_model<Generation> weak_block() {
+  return thrown_block<breaking_model<Generation>>(test::softening_rock(5e7, 2e4));
 }
 
 /// An elastic block of Young's modulus `young`: stiff rock makes the block's elements set a step
@@ -160,15 +173,12 @@ TEST_CASE("a coupled checkpoint written on P ranks continues on one rank and on 
 
 TEST_CASE_TEMPLATE("a weak block breaking on the discs: replacement on every rank, bit for bit",
                    Generation, single_particle, random_cluster) {
-  using breaking_model = model<test::model_config<2, mohr_coulomb_softening, Generation>>;
-  using decomposed_breaking =
-      mpi::distributed_model<test::model_config<2, mohr_coulomb_softening, Generation>>;
   mpi::communicator world;
   const long steps = 1500;
-  breaking_model one = thrown_block<breaking_model>(test::softening_rock(5e7, 2e4));
-  decomposed_breaking many(world, thrown_block<breaking_model>(test::softening_rock(5e7, 2e4)));
+  breaking_model<Generation> one = weak_block<Generation>();
+  decomposed_breaking<Generation> many(world, weak_block<Generation>());
   for (long s = 0; s < steps; ++s) one.step(), many.step();
-  const breaking_model whole = many.gather_model();
+  const breaking_model<Generation> whole = many.gather_model();
   CHECK(particles_differing(whole.particles, one.particles) == 0);
   CHECK(many.global_count() == one.particles.size());
   CHECK(whole.particle_origin == one.particle_origin);
@@ -195,12 +205,9 @@ TEST_CASE_TEMPLATE("a weak block breaking on the discs: replacement on every ran
 }
 
 TEST_CASE("the energy budget of a decomposed breaking block, observed on rank 0, is one rank's") {
-  using breaking_model = model<test::model_config<2, mohr_coulomb_softening, single_particle>>;
-  using decomposed_breaking =
-      mpi::distributed_model<test::model_config<2, mohr_coulomb_softening, single_particle>>;
   mpi::communicator world;
-  breaking_model one = thrown_block<breaking_model>(test::softening_rock(5e7, 2e4));
-  decomposed_breaking many(world, thrown_block<breaking_model>(test::softening_rock(5e7, 2e4)));
+  breaking_model<single_particle> one = weak_block<single_particle>();
+  decomposed_breaking<single_particle> many(world, weak_block<single_particle>());
   energy_budget<2> alone, ranks;
   one.use_stable_time_step();  // as the decomposed model does on the whole model
   const double t_end = 700 * one.time_step();
@@ -268,12 +275,9 @@ struct clock_reader {
 TEST_CASE(
     "observers on rank 0: a sampled one reads the whole model when due, a clock reader "
     "every step") {
-  using breaking_model = model<test::model_config<2, mohr_coulomb_softening, single_particle>>;
-  using decomposed_breaking =
-      mpi::distributed_model<test::model_config<2, mohr_coulomb_softening, single_particle>>;
   mpi::communicator world;
-  breaking_model one = thrown_block<breaking_model>(test::softening_rock(5e7, 2e4));
-  decomposed_breaking many(world, thrown_block<breaking_model>(test::softening_rock(5e7, 2e4)));
+  breaking_model<single_particle> one = weak_block<single_particle>();
+  decomposed_breaking<single_particle> many(world, weak_block<single_particle>());
   one.use_stable_time_step();  // as the decomposed model does on the whole model
   const double t_end = 700 * one.time_step();
   every_few_steps sampled_one{25, {}}, sampled_many{25, {}};
@@ -299,11 +303,8 @@ TEST_CASE_TEMPLATE(
     "a model decomposed right after a step that replaced elements continues as one "
     "rank (a restart across rank counts at a replacement)",
     Generation, single_particle, random_cluster) {
-  using breaking_model = model<test::model_config<2, mohr_coulomb_softening, Generation>>;
-  using decomposed_breaking =
-      mpi::distributed_model<test::model_config<2, mohr_coulomb_softening, Generation>>;
   mpi::communicator world;
-  breaking_model one = thrown_block<breaking_model>(test::softening_rock(5e7, 2e4));
+  breaking_model<Generation> one = weak_block<Generation>();
   bool fixed_step = false;
   SUBCASE("the stable step") {}
   SUBCASE("a fixed step") {
@@ -317,9 +318,9 @@ TEST_CASE_TEMPLATE(
   while (one.replacements.empty() && one.step_count < 4000) one.step();
   REQUIRE(!one.replacements.empty());
   const std::size_t first_replaced = one.replacements.size();
-  decomposed_breaking many(world, one);
+  decomposed_breaking<Generation> many(world, one);
   for (long s = 0; s < 400; ++s) one.step(), many.step();
-  const breaking_model whole = many.gather_model();
+  const breaking_model<Generation> whole = many.gather_model();
   CHECK(particles_differing(whole.particles, one.particles) == 0);
   CHECK(many.local().blocks.nodes.x == one.blocks.nodes.x);
   CHECK(many.kinetic_energy() == one.kinetic_energy());
